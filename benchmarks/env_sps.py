@@ -1,0 +1,170 @@
+"""Environment throughput: match-steps/s and agent-steps/s of the MJX arena, next to dm_control.
+
+    python benchmarks/env_sps.py                                  # GPU defaults
+    python benchmarks/env_sps.py --batch-sizes 8 --steps 10       # a quick CPU check
+
+For each scenario and batch size it jits a lax.scan of `--steps` control steps (random actions
+drawn on the device, auto-resets included), reports the compile time apart, then times
+`--repeats` calls of the compiled rollout and keeps the median. Peak device memory per 1,000
+matches comes from XLA's memory analysis of the compiled rollout (arguments + outputs + temps).
+Where dm-control is installed, dm_control's own soccer is measured in the same run on one CPU
+core with random actions at the same control step, and the ratio is printed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import statistics
+import sys
+import time
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+from mjx_soccer.env import make  # noqa: E402
+
+SCENARIOS = {"1v0": (1, 0), "1v1": (1, 1), "2v2": (2, 2)}
+
+
+def make_rollout(env, steps: int):
+    step = jax.vmap(env.step)
+
+    def rollout(state, key):
+        def body(carry, _):
+            s, k = carry
+            k, k_act = jax.random.split(k)
+            actions = jax.random.uniform(k_act, s.obs.shape[:2] + (env.action_size,), minval=-1.0, maxval=1.0)
+            s = step(s, actions)
+            return (s, k), jnp.mean(s.metrics["nonfinite"])
+        (state, key), nonfinite = jax.lax.scan(body, (state, key), None, length=steps)
+        return state, key, jnp.sum(nonfinite)
+
+    return jax.jit(rollout, donate_argnums=0)
+
+
+def bench_mjx(scenario: str, batch: int, steps: int, repeats: int, env_options: dict) -> dict:
+    home, away = SCENARIOS[scenario]
+    env = make(home, away, **env_options)
+    state = jax.jit(jax.vmap(env.reset))(jax.random.split(jax.random.PRNGKey(0), batch))
+    key = jax.random.PRNGKey(1)
+    rollout = make_rollout(env, steps)
+    t0 = time.perf_counter()
+    compiled = rollout.lower(state, key).compile()
+    compile_s = time.perf_counter() - t0
+    mem = compiled.memory_analysis()
+    peak = None
+    if mem is not None:
+        peak = (mem.argument_size_in_bytes + mem.output_size_in_bytes + mem.temp_size_in_bytes
+                - mem.alias_size_in_bytes)
+    state, key, bad = compiled(state, key)  # warm-up
+    jax.block_until_ready(state)
+    times, nonfinite = [], float(bad)
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        state, key, bad = compiled(state, key)
+        jax.block_until_ready(state)
+        times.append(time.perf_counter() - t0)
+        nonfinite += float(bad)
+    dt = statistics.median(times)
+    sps = batch * steps / dt
+    return dict(scenario=scenario, batch=batch, steps=steps, compile_s=compile_s, seconds=dt,
+                match_sps=sps, agent_sps=sps * env.num_players,
+                mem_mb_per_1k=None if peak is None else peak / batch * 1000 / 2**20,
+                nonfinite_steps=nonfinite, **{k: v for k, v in env_options.items()})
+
+
+def bench_dm_control(scenario: str, steps: int, control_timestep: float) -> dict | None:
+    try:
+        from dm_control.locomotion import soccer  # noqa: F401
+    except Exception:  # dm-control is a dev extra
+        return None
+    from dm_control import composer
+    from dm_control.locomotion import soccer
+    home, away = SCENARIOS[scenario]
+    if away == 0:
+        players = [soccer.Player(soccer.Team.HOME, soccer.BoxHead(name="home0", walker_id=0,
+                                                                   marker_rgba=soccer.RGBA_BLUE))]
+    else:
+        players = soccer._make_players(home, soccer.WalkerType.BOXHEAD)  # noqa: SLF001
+    task = soccer.Task(players=players, arena=soccer.RandomizedPitch(min_size=(32, 24), max_size=(48, 36)),
+                       disable_walker_contacts=True, control_timestep=control_timestep)
+    env = composer.Environment(task=task, time_limit=30.0, random_state=0)
+    rng = np.random.default_rng(0)
+    env.reset()
+    specs = env.action_spec()
+    t0 = time.perf_counter()
+    for _ in range(steps):
+        ts = env.step([rng.uniform(-1, 1, s.shape) for s in specs])
+        if ts.last():
+            env.reset()
+    dt = time.perf_counter() - t0
+    return dict(scenario=scenario, steps=steps, match_sps=steps / dt, agent_sps=steps / dt * len(players))
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--scenarios", default="1v0,1v1,2v2")
+    p.add_argument("--batch-sizes", default="1024,4096,16384,32768")
+    p.add_argument("--steps", type=int, default=100, help="control steps per timed rollout")
+    p.add_argument("--repeats", type=int, default=3)
+    p.add_argument("--control-timestep", type=float, default=0.05)
+    p.add_argument("--physics-timestep", type=float, default=0.005)
+    p.add_argument("--solver-iterations", type=int, default=2)
+    p.add_argument("--ls-iterations", type=int, default=4)
+    p.add_argument("--cone", default="pyramidal")
+    p.add_argument("--dm-control-steps", type=int, default=200, help="0 skips dm_control")
+    p.add_argument("--json", default=None, help="append one JSON line per measurement here")
+    args = p.parse_args(argv)
+    env_options = dict(control_timestep=args.control_timestep, physics_timestep=args.physics_timestep,
+                       solver_iterations=args.solver_iterations, ls_iterations=args.ls_iterations,
+                       cone=args.cone)
+    scenarios = [s for s in args.scenarios.split(",") if s]
+    for s in scenarios:
+        if s not in SCENARIOS:
+            print(f"error: scenario {s!r} is not allowed: one of {sorted(SCENARIOS)}", file=sys.stderr)
+            return 2
+    batches = [int(b) for b in args.batch_sizes.split(",") if b]
+    device = jax.devices()[0]
+    print(f"# device: {device.device_kind} ({device.platform}), jax {jax.__version__}, host {platform.node()}")
+    print(f"# options: {env_options}, steps/rollout {args.steps}")
+    rows = []
+    for s in scenarios:
+        ref = bench_dm_control(s, args.dm_control_steps, args.control_timestep) if args.dm_control_steps else None
+        if ref is not None:
+            ref["engine"] = "dm_control (1 CPU core)"
+            rows.append(ref)
+            _emit(args.json, ref)
+        for b in batches:
+            r = bench_mjx(s, b, args.steps, args.repeats, env_options)
+            r["engine"] = f"mjx ({device.platform})"
+            r["ratio_vs_dm_control"] = None if ref is None else r["match_sps"] / ref["match_sps"]
+            rows.append(r)
+            _emit(args.json, r)
+    print(f"\n{'scenario':>8} {'engine':>24} {'batch':>7} {'compile s':>9} {'match-steps/s':>14} "
+          f"{'agent-steps/s':>14} {'MiB/1k':>8} {'x dm_control':>12} {'nonfinite':>9}")
+    for r in rows:
+        print(f"{r['scenario']:>8} {r['engine']:>24} {r.get('batch', 1):>7} {r.get('compile_s', 0):>9.1f} "
+              f"{r['match_sps']:>14,.0f} {r['agent_sps']:>14,.0f} "
+              f"{_fmt(r.get('mem_mb_per_1k')):>8} {_fmt(r.get('ratio_vs_dm_control')):>12} "
+              f"{_fmt(r.get('nonfinite_steps')):>9}")
+    return 0
+
+
+def _fmt(x):
+    return "-" if x is None else f"{x:,.1f}"
+
+
+def _emit(path, row):
+    print(json.dumps(row), flush=True)
+    if path:
+        with open(path, "a") as f:
+            f.write(json.dumps(row) + "\n")
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,141 @@
+"""EnvConfig: the static, hashable description of one soccer arena and its rules."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+# Team sizes the arena supports (the paper's curriculum uses 1v0, 1v1 and 2v2).
+SUPPORTED_HOME = (1, 2)
+SUPPORTED_AWAY = (0, 1, 2)
+
+# Pitch half-extents (length, width) in metres, drawn per match between min and max.
+PITCH_RANGES = {
+    "authors": ((20.0, 15.0), (24.0, 18.0)),  # the authors' wrapper (dm_soccer2gym)
+    "dm_control": ((32.0, 24.0), (48.0, 36.0)),  # dm_control soccer.load()
+}
+REWARDS = ("dense", "sparse")
+CONES = ("pyramidal", "elliptic")
+IMPLS = ("jax",)
+
+
+def _fail(name: str, value, allowed: str) -> None:
+    raise ValueError(f"{name}={value!r} is not allowed: {allowed}")
+
+
+@dataclasses.dataclass(frozen=True, kw_only=True)
+class EnvConfig:
+    """Options of the MJX boxhead soccer arena. Hashable: pass it to jit as a static value."""
+
+    home: int = 1
+    """Players in the home team (the learners' side): 1 or 2."""
+    away: int = 0
+    """Players in the away team: 0, 1 or 2."""
+    control_timestep: float = 0.05
+    """Seconds between two agent actions (the paper: 0.05; HCT trains at 0.1)."""
+    physics_timestep: float = 0.005
+    """MuJoCo timestep; the control step must be a whole multiple of it (dm_control: 0.005)."""
+    time_limit: float | None = None
+    """Episode length in seconds; None picks the authors' 30 s (1v0, 1v1) or 45 s (2v2)."""
+    pitch: str = "authors"
+    """Pitch size range: 'authors' (20,15)-(24,18) or 'dm_control' (32,24)-(48,36) half-extents."""
+    keep_aspect_ratio: bool = True
+    """Draw length and width with one uniform number (keeps the aspect ratio), as the authors do."""
+    reward: str = "dense"
+    """'dense' (paper Eqs. 1-3) or 'sparse' (Eq. 4: +-1 on a goal)."""
+    action_dim: int = 2
+    """2: (roll, steer) with the kick fixed to zero as in the paper; 3: (roll, steer, kick)."""
+    walker_contacts: bool = False
+    """Let walkers collide with each other (dm_control does; the authors' wrapper does not)."""
+    walker_post_contacts: bool = False
+    """Let walkers collide with the goal posts (off by default: walkers rarely reach them)."""
+    ball_head_contacts: bool = False
+    """Let the ball collide with the walkers' head boxes (only reachable by a flying ball)."""
+    full_ball_condim: bool = False
+    """Give ball-walker and ball-post contacts dm_control's condim 6 instead of 3."""
+    solver_iterations: int = 2
+    """Newton solver iterations per physics step (1 diverges; see benchmarks/RESULTS.md)."""
+    ls_iterations: int = 4
+    """Line-search iterations per Newton iteration."""
+    cone: str = "pyramidal"
+    """Friction cone: 'pyramidal' (fast) or 'elliptic' (dm_control's)."""
+    impl: str = "jax"
+    """MJX backend. Only 'jax' here: MuJoCo Warp's wheel cannot be carried to our GPU machine."""
+    kickable_distance: float = 0.03
+    """lambda: normalised player-ball distance under which the ball is kickable."""
+    spawn_ratio: float = 0.6
+    """Kick-off positions are uniform in +-spawn_ratio * (length, width)."""
+    kickoff_candidates: int = 16
+    """Kick-offs drawn per reset; the first without overlaps is used (dm_control re-draws)."""
+
+    def __post_init__(self):
+        if self.home not in SUPPORTED_HOME or self.away not in SUPPORTED_AWAY:
+            _fail("home, away", (self.home, self.away),
+                  f"team sizes are home in {SUPPORTED_HOME} and away in {SUPPORTED_AWAY}")
+        for name in ("control_timestep", "physics_timestep"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+                _fail(name, value, "a positive number of seconds")
+        ratio = self.control_timestep / self.physics_timestep
+        if abs(ratio - round(ratio)) > 1e-6 or round(ratio) < 1:
+            _fail("control_timestep", self.control_timestep,
+                  f"a whole multiple of physics_timestep={self.physics_timestep}")
+        if self.time_limit is not None and not (self.time_limit >= self.control_timestep):
+            _fail("time_limit", self.time_limit, f"None or at least control_timestep={self.control_timestep}")
+        if self.pitch not in PITCH_RANGES:
+            _fail("pitch", self.pitch, f"one of {tuple(PITCH_RANGES)}")
+        if self.reward not in REWARDS:
+            _fail("reward", self.reward, f"one of {REWARDS}")
+        if self.action_dim not in (2, 3):
+            _fail("action_dim", self.action_dim, "2 (roll, steer) or 3 (roll, steer, kick)")
+        if self.cone not in CONES:
+            _fail("cone", self.cone, f"one of {CONES}")
+        if self.impl not in IMPLS:
+            _fail("impl", self.impl, f"one of {IMPLS} (MuJoCo Warp is not supported)")
+        if self.solver_iterations < 1 or self.ls_iterations < 1:
+            _fail("solver_iterations, ls_iterations", (self.solver_iterations, self.ls_iterations),
+                  "positive integers")
+        if not 0 < self.kickable_distance < 1:
+            _fail("kickable_distance", self.kickable_distance, "a normalised distance in (0, 1)")
+        if not 0 < self.spawn_ratio < 1:
+            _fail("spawn_ratio", self.spawn_ratio, "a fraction in (0, 1)")
+        if self.kickoff_candidates < 1:
+            _fail("kickoff_candidates", self.kickoff_candidates, "a positive integer")
+
+    # Derived quantities.
+    @property
+    def num_players(self) -> int:
+        return self.home + self.away
+
+    @property
+    def n_substeps(self) -> int:
+        return int(round(self.control_timestep / self.physics_timestep))
+
+    @property
+    def episode_time_limit(self) -> float:
+        if self.time_limit is not None:
+            return float(self.time_limit)
+        return 45.0 if self.home >= 2 or self.away >= 2 else 30.0
+
+    @property
+    def max_episode_steps(self) -> int:
+        """ceil(time_limit / control_timestep), as the authors' code."""
+        return int(math.ceil(self.episode_time_limit / self.control_timestep - 1e-9))
+
+    @property
+    def alpha(self) -> float:
+        """Goal reward: (int(T / dt) + 1) / 10, as the authors' code."""
+        return (int(self.episode_time_limit / self.control_timestep + 1e-9) + 1) / 10.0
+
+    @property
+    def beta(self) -> float:
+        """First-kickable reward: alpha / 10."""
+        return self.alpha / 10.0
+
+    @property
+    def observation_size(self) -> int:
+        return 18 + 6 * (self.num_players - 1)
+
+    @property
+    def pitch_range(self) -> tuple[tuple[float, float], tuple[float, float]]:
+        return PITCH_RANGES[self.pitch]

@@ -1,0 +1,55 @@
+"""Per-player rewards: the paper's dense reward (Eqs. 1-3) and sparse reward (Eq. 4).
+
+Team l (0 home, 1 away) scores in goal 1 - l. With d the player-ball distance and D^l the
+ball's distance to the goal where team l scores, both divided by the pitch diagonal:
+
+    goal scored        +alpha for the scoring team, -alpha for the other
+    first kickable     beta - 0.1                      (d <= lambda, never kickable before)
+    kickable before    1.2 (dD^{1-l} - dD^l) - dd - 0.1
+    otherwise          -dd - 0.1
+"""
+
+from __future__ import annotations
+
+import jax
+import jax.numpy as jnp
+
+from mjx_soccer.env.arena import ArenaLayout
+from mjx_soccer.env.config import EnvConfig
+from mjx_soccer.env.obs import Kinematics, goal_centres, pitch_diagonal
+
+
+def distances(layout: ArenaLayout, k: Kinematics, pitch: jax.Array) -> tuple[jax.Array, jax.Array]:
+    """Returns (d f32[A], D f32[2]): normalised player-ball distances and ball-to-goal distances,
+    D[l] being the distance to the goal where team l scores."""
+    diag = pitch_diagonal(pitch)
+    ball = k.ball_pos[:2]
+    d = jnp.linalg.norm(k.pos - ball, axis=-1) / diag
+    goals = goal_centres(pitch)  # [home goal, away goal]; home scores in the away goal
+    scoring_goal = goals[::-1]
+    big_d = jnp.linalg.norm(scoring_goal - ball, axis=-1) / diag
+    return d, big_d
+
+
+def reward(cfg: EnvConfig, layout: ArenaLayout, *, scored: jax.Array, d: jax.Array, prev_d: jax.Array,
+           big_d: jax.Array, prev_big_d: jax.Array, kickable_before: jax.Array) -> jax.Array:
+    """Returns f32[A] rewards.
+
+    Args:
+      scored: i32 scalar: 0 no goal, +1 home scored, -1 away scored.
+      d, prev_d: f32[A] normalised player-ball distance after and before the step.
+      big_d, prev_big_d: f32[2] normalised ball distance to the goal where team l scores.
+      kickable_before: bool[A] the ball was kickable for the player at an earlier step.
+    """
+    team = jnp.asarray(layout.team)
+    sign = jnp.where(team == 0, 1.0, -1.0)  # +1 for home, -1 for away
+    goal = sign * scored.astype(jnp.float32)  # +1 if the player's team scored, -1 if conceded
+    if cfg.reward == "sparse":
+        return goal
+    dd = d - prev_d
+    d_big = big_d - prev_big_d  # [2]
+    ball_term = 1.2 * (d_big[1 - team] - d_big[team])
+    first_kickable = (~kickable_before) & (d <= cfg.kickable_distance)
+    shaped = jnp.where(first_kickable, cfg.beta - 0.1,
+                       jnp.where(kickable_before, ball_term - dd - 0.1, -dd - 0.1))
+    return jnp.where(scored != 0, cfg.alpha * goal, shaped)
