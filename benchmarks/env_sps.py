@@ -116,7 +116,7 @@ def main(argv=None) -> int:
     p.add_argument("--physics-timestep", type=float, default=0.005)
     p.add_argument("--solver-iterations", type=int, default=2)
     p.add_argument("--ls-iterations", type=int, default=4)
-    p.add_argument("--cone", default="pyramidal")
+    p.add_argument("--cone", default="elliptic")
     p.add_argument("--dm-control-steps", type=int, default=200, help="0 skips dm_control")
     p.add_argument("--json", default=None, help="append one JSON line per measurement here")
     args = p.parse_args(argv)

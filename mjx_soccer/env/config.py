@@ -57,8 +57,8 @@ class EnvConfig:
     """Newton solver iterations per physics step (1 diverges; see benchmarks/RESULTS.md)."""
     ls_iterations: int = 4
     """Line-search iterations per Newton iteration."""
-    cone: str = "pyramidal"
-    """Friction cone: 'pyramidal' (fast) or 'elliptic' (dm_control's)."""
+    cone: str = "elliptic"
+    """Friction cone: 'elliptic' (dm_control's) or 'pyramidal' (fails the rolling-ball parity test)."""
     impl: str = "jax"
     """MJX backend. Only 'jax' here: MuJoCo Warp's wheel cannot be carried to our GPU machine."""
     kickable_distance: float = 0.03

@@ -56,6 +56,9 @@ class EnvState:
     key: jax.Array  # PRNG key of this match slot
     metrics: dict[str, jax.Array]  # scalars of the last step (see METRIC_NAMES)
 
+    def replace(self, **changes) -> "EnvState":
+        return dataclasses.replace(self, **changes)
+
 
 class SoccerEnv:
     """Boxhead soccer in MJX. Build with `mjx_soccer.env.make(home, away, **options)`.
@@ -152,6 +155,20 @@ class SoccerEnv:
         data = self._data0.replace(qpos=qpos, qvel=zeros, qacc=zeros, qacc_warmstart=zeros,
                                    ctrl=jnp.zeros(self.mj_model.nu), time=jnp.zeros(()))
         return self._fresh_state(data, pitch, key, nonfinite_resets=jnp.zeros((), jnp.int32))
+
+    def place(self, state: EnvState, *, qpos: jax.Array | None = None, qvel: jax.Array | None = None,
+              pitch: jax.Array | None = None) -> EnvState:
+        """Returns a fresh-match state with the given qpos, qvel and pitch (scripted scenarios).
+
+        The episode clock, ball-touch trackers and kickable flags restart; qacc is zeroed.
+        """
+        data = state.data
+        nv = self.mj_model.nv
+        data = data.replace(qpos=data.qpos if qpos is None else jnp.asarray(qpos, jnp.float32),
+                            qvel=jnp.zeros(nv) if qvel is None else jnp.asarray(qvel, jnp.float32),
+                            qacc=jnp.zeros(nv), qacc_warmstart=jnp.zeros(nv))
+        pitch = state.pitch if pitch is None else jnp.asarray(pitch, jnp.float32)
+        return self._fresh_state(data, pitch, state.key, state.nonfinite_resets)
 
     def _fresh_state(self, data, pitch, key, nonfinite_resets) -> EnvState:
         lay = self.layout

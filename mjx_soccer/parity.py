@@ -1,0 +1,283 @@
+"""Scripted scenarios played in dm_control's boxhead soccer and in mjx_soccer, side by side.
+
+Needs the dev extra (dm-control). Each scenario places the walkers and the ball identically in
+both engines on a fixed pitch, applies the same scripted actions, and measures what a player
+would notice: walker top speed and time to reach it, turn rate, the ball's speed and travel
+after a walker runs into it, the ball's rolling deceleration, goal and throw-in handling.
+`tests/test_parity.py` asserts the tolerances; `benchmarks/parity_table.py` prints the table.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from typing import Callable
+
+import mujoco
+import numpy as np
+
+PITCH = (24.0, 18.0)  # the authors' largest pitch, fixed so that both engines play the same field
+FIELD = (PITCH[0] - 32.0 / 6.0, PITCH[1] - 32.0 / 6.0)  # throw-in boundary
+
+
+@dataclasses.dataclass(frozen=True)
+class Setup:
+    """Initial placement. heading: direction (rad, world) a walker rolls to under roll=+1."""
+
+    walkers: tuple[tuple[float, float, float], ...]  # (x, y, heading) per player, home then away
+    ball: tuple[float, float, float]  # ball centre
+    ball_vel: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    ball_angvel: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+
+@dataclasses.dataclass
+class Trace:
+    """Per control step, after the step."""
+
+    walker_pos: np.ndarray  # [T, A, 2]
+    walker_vel: np.ndarray  # [T, A, 2]
+    yaw_rate: np.ndarray  # [T, A]  (rad/s about +z)
+    ball_pos: np.ndarray  # [T, 3]
+    ball_vel: np.ndarray  # [T, 3]
+    goal: np.ndarray  # [T] +1 home scored, -1 away scored, 0 none
+    done: np.ndarray  # [T] episode ended
+
+
+def steer_angle(heading: float) -> float:
+    """The steer joint angle that makes a walker roll towards heading (see arena.HEAD_BODY_YAW)."""
+    return math.pi / 2 - heading
+
+
+# dm_control side.
+def dm_control_env(home: int, away: int, control_timestep: float, time_limit: float = 30.0):
+    from dm_control import composer
+    from dm_control.locomotion import soccer
+
+    players = [soccer.Player(soccer.Team.HOME, soccer.BoxHead(name=f"home{i}", walker_id=i,
+                                                                marker_rgba=soccer.RGBA_BLUE))
+               for i in range(home)]
+    players += [soccer.Player(soccer.Team.AWAY, soccer.BoxHead(name=f"away{i}", walker_id=i,
+                                                                 marker_rgba=soccer.RGBA_RED))
+                for i in range(away)]
+    task = soccer.Task(players=players, arena=soccer.RandomizedPitch(min_size=PITCH, max_size=PITCH),
+                       disable_walker_contacts=True, control_timestep=control_timestep)
+    return composer.Environment(task=task, time_limit=time_limit, random_state=0)
+
+
+def run_dm_control(env, setup: Setup, actions: Callable[[int], np.ndarray], steps: int) -> Trace:
+    env.reset()
+    physics, task = env.physics, env.task
+    for player, (x, y, heading) in zip(task.players, setup.walkers):
+        walker = player.walker
+        physics.bind(walker._root_joints).qpos = [x, y, 0.0]  # noqa: SLF001
+        physics.bind(walker._root_joints).qvel = 0.0  # noqa: SLF001
+        for joint in walker.mjcf_model.find_all("joint"):
+            physics.bind(joint).qpos = 0.0
+            physics.bind(joint).qvel = 0.0
+        physics.bind(walker.mjcf_model.find("joint", "steer")).qpos = steer_angle(heading)
+    # The ball body's origin is 0.35 below its centre (soccer_ball.py).
+    # Its free joint moves that origin, so the centre's velocity is v_origin + w x (0, 0, 0.35).
+    offset = np.array([0.0, 0.0, 0.35])
+    task.ball.set_pose(physics, np.array(setup.ball) - offset)
+    angvel = np.array(setup.ball_angvel)
+    task.ball.set_velocity(physics, velocity=np.array(setup.ball_vel) - np.cross(angvel, offset),
+                           angular_velocity=angvel)
+    physics.forward()
+    rec = {k: [] for k in ("wp", "wv", "yr", "bp", "bv", "goal", "done")}
+    for t in range(steps):
+        ts = env.step([np.append(a, 0.0) for a in actions(t)])
+        rec["wp"].append([physics.bind(p.walker._root_joints).qpos[:2].copy() for p in task.players])  # noqa: SLF001
+        rec["wv"].append([physics.bind(p.walker._root_joints).qvel[:2].copy() for p in task.players])  # noqa: SLF001
+        rec["yr"].append([-float(physics.bind(p.walker.mjcf_model.find("joint", "steer")).qvel[0])
+                          for p in task.players])
+        rec["bp"].append(physics.bind(task.ball.geom).xpos.copy())
+        vel = np.zeros(6)  # [angular, linear] of the ball's centre, world frame
+        mujoco.mj_objectVelocity(physics.model.ptr, physics.data.ptr, mujoco.mjtObj.mjOBJ_GEOM,
+                                 physics.bind(task.ball.geom).element_id, vel, 0)
+        rec["bv"].append(vel[3:])
+        scorer = task.arena.detected_goal()
+        rec["goal"].append(0 if scorer is None else (1 if scorer == scorer.HOME else -1))
+        rec["done"].append(ts.last())
+        if ts.last():
+            break
+    return _trace(rec)
+
+
+def _trace(rec) -> Trace:
+    return Trace(walker_pos=np.array(rec["wp"]), walker_vel=np.array(rec["wv"]), yaw_rate=np.array(rec["yr"]),
+                 ball_pos=np.array(rec["bp"]), ball_vel=np.array(rec["bv"]), goal=np.array(rec["goal"]),
+                 done=np.array(rec["done"]))
+
+
+# mjx_soccer side.
+class MjxRunner:
+    """Compiles one env's step once and plays scripted setups with it."""
+
+    def __init__(self, home: int, away: int, **options):
+        import jax
+
+        from mjx_soccer.env import make
+
+        self.env = make(home, away, **options)
+        self._step = jax.jit(self.env.step)
+        self._state = jax.jit(self.env.reset)(jax.random.PRNGKey(0))
+
+    def initial_state(self, setup: Setup):
+        env, lay = self.env, self.env.layout
+        qpos = np.array(self._state.data.qpos)
+        qvel = np.zeros(env.mj_model.nv)
+        b, bd = lay.ball_qpos, lay.ball_dof
+        qpos[b:b + 3] = setup.ball
+        qpos[b + 3:b + 7] = (1.0, 0.0, 0.0, 0.0)
+        qvel[bd:bd + 3] = setup.ball_vel
+        qvel[bd + 3:bd + 6] = setup.ball_angvel
+        for i, (x, y, heading) in enumerate(setup.walkers):
+            qpos[lay.root_qpos[i]] = (x, y, 0.0)
+            qpos[lay.steer_qpos[i]] = steer_angle(heading)
+        return env.place(self._state, qpos=qpos, qvel=qvel, pitch=np.array(PITCH))
+
+    def run(self, setup: Setup, actions: Callable[[int], np.ndarray], steps: int) -> Trace:
+        lay = self.env.layout
+        s = self.initial_state(setup)
+        rec = {k: [] for k in ("wp", "wv", "yr", "bp", "bv", "goal", "done")}
+        for t in range(steps):
+            s = self._step(s, np.asarray(actions(t), np.float32))
+            done = bool(s.terminated | s.truncated)
+            # A finished match auto-resets, so the last row of a goal scenario is the new kick-off.
+            q, v = np.asarray(s.data.qpos), np.asarray(s.data.qvel)
+            rec["wp"].append(q[lay.root_qpos[:, :2]])
+            rec["wv"].append(v[lay.root_dof[:, :2]])
+            rec["yr"].append(-v[lay.steer_dof])
+            rec["bp"].append(q[lay.ball_qpos:lay.ball_qpos + 3])
+            rec["bv"].append(v[lay.ball_dof:lay.ball_dof + 3])
+            m = s.metrics
+            rec["goal"].append(int(m["goals/home"]) - int(m["goals/away"]))
+            rec["done"].append(done)
+            if done:
+                break
+        return _trace(rec)
+
+
+# The scenarios.
+def _const(*action):
+    a = np.array(action, dtype=np.float64).reshape(-1, 2)
+    return lambda t: a
+
+
+FAR_BALL = (-PITCH[0] + 6.0, PITCH[1] - 7.0, 0.35)  # well away from every walker below
+
+
+def scenarios(control_timestep: float):
+    """name -> (home, away, setup, actions, steps, measure(trace) -> dict of floats)."""
+    dt = control_timestep
+    n = lambda seconds: int(round(seconds / dt))  # noqa: E731
+
+    def speed_stats(tr: Trace):
+        speed = np.linalg.norm(tr.walker_vel[:, 0], axis=-1)
+        top = speed[-1]
+        reach = (np.argmax(speed >= 0.9 * top) + 1) * dt
+        return {"speed after 1 s (m/s)": speed[n(1) - 1], "speed after 2 s (m/s)": speed[n(2) - 1],
+                "speed after 4 s (m/s)": top, "time to 90% of 4-s speed (s)": reach}
+
+    def turn_stats(tr: Trace):
+        rate = tr.yaw_rate[:, 0]
+        return {"turn rate, mean over 0.5-1 s (rad/s)": float(np.mean(rate[n(0.5):n(1.0)])),
+                "yaw after 1 s (rad)": float(np.sum(rate[:n(1.0)]) * dt)}
+
+    def hit_stats(tr: Trace):
+        bspeed = np.linalg.norm(tr.ball_vel[:, :2], axis=-1)
+        travel = np.linalg.norm(tr.ball_pos[-1, :2] - np.array([0.0, 0.0]))
+        return {"ball top speed after run-in (m/s)": float(bspeed.max()),
+                "ball travel after 3 s (m)": float(travel)}
+
+    def roll_stats(tr: Trace):
+        bspeed = np.linalg.norm(tr.ball_vel[:, :2], axis=-1)
+        return {"ball speed after 0.5 s (m/s)": bspeed[n(0.5) - 1], "ball speed after 2 s (m/s)": bspeed[n(2) - 1],
+                "rolling deceleration 0.5-2 s (m/s^2)": (bspeed[n(0.5) - 1] - bspeed[n(2) - 1]) / 1.5}
+
+    def goal_stats(tr: Trace):
+        return {"goal step": float(np.argmax(tr.goal != 0) + 1 if np.any(tr.goal != 0) else -1),
+                "scorer (+1 home)": float(tr.goal[tr.goal != 0][0] if np.any(tr.goal != 0) else 0),
+                "episode ended": float(tr.done[-1])}
+
+    def throw_in_stats(tr: Trace):
+        # dm_control throws in at the first step after its field detector saw the ball outside;
+        # mjx_soccer at the first step that starts with the ball outside: compare the jump itself.
+        start = np.array([2.0, FIELD[1] + 1.0])
+        k = int(np.argmax(np.abs(tr.ball_pos[:, 1]) < FIELD[1]))
+        before = tr.ball_pos[k - 1, :2] if k > 0 else start
+        return {"throw-in shrink x": float(tr.ball_pos[k, 0] / before[0]),
+                "throw-in shrink y": float(tr.ball_pos[k, 1] / before[1]),
+                "ball height after throw-in (m)": float(tr.ball_pos[k, 2]),
+                "ball speed after throw-in (m/s)": float(np.linalg.norm(tr.ball_vel[k]))}
+
+    away_walker = (PITCH[0] - 4.0, -PITCH[1] + 4.0, math.pi)  # parked in a corner
+    return {
+        "top speed": (1, 0, Setup(((-16.0, -8.0, 0.0),), FAR_BALL), _const(1, 0), n(4), speed_stats),
+        "turn rate": (1, 0, Setup(((0.0, 0.0, 0.0),), FAR_BALL), _const(0, 1), n(1), turn_stats),
+        "run into ball": (1, 0, Setup(((-3.0, 0.0, 0.0),), (0.0, 0.0, 0.35)),
+                          lambda t: np.array([[1.0 if t < n(1.0) else 0.0, 0.0]]), n(3), hit_stats),
+        "ball rolling": (1, 0, Setup(((-16.0, -14.0, 0.0),), (-10.0, 5.0, 0.35), ball_vel=(6.0, 0.0, 0.0),
+                                     ball_angvel=(0.0, 6.0 / 0.35, 0.0)), _const(0, 0), n(2), roll_stats),
+        "goal": (1, 1, Setup(((0.0, -10.0, 0.0), away_walker), (FIELD[0] - 1.0, 0.0, 0.35),
+                             ball_vel=(5.0, 0.0, 0.0), ball_angvel=(0.0, 5.0 / 0.35, 0.0)),
+                 _const(0, 0, 0, 0), n(1), goal_stats),
+        "throw-in": (1, 1, Setup(((0.0, -10.0, 0.0), away_walker), (2.0, FIELD[1] + 1.0, 0.35)),
+                     _const(0, 0, 0, 0), 3, throw_in_stats),
+    }
+
+
+# Tolerances: absolute or relative bound per quantity, with the reason (see README's table).
+TOLERANCES = {
+    "speed after 1 s (m/s)": ("rel", 0.05, "same masses, gears, damping and shell-ground friction"),
+    "speed after 2 s (m/s)": ("rel", 0.05, "same"),
+    "speed after 4 s (m/s)": ("rel", 0.05, "same"),
+    "time to 90% of 4-s speed (s)": ("abs", 0.15, "three control steps"),
+    "turn rate, mean over 0.5-1 s (rad/s)": ("rel", 0.08, "condim-4 torsional friction kept; cone and "
+                                             "solver iterations differ"),
+    "yaw after 1 s (rad)": ("rel", 0.08, "same"),
+    "ball top speed after run-in (m/s)": ("rel", 0.20, "an impact: contact softness and solver "
+                                          "iterations change the restitution"),
+    "ball travel after 3 s (m)": ("rel", 0.25, "follows the impact speed"),
+    "ball speed after 0.5 s (m/s)": ("rel", 0.08, "condim-6 ball-ground rolling friction kept"),
+    "ball speed after 2 s (m/s)": ("rel", 0.10, "same"),
+    "rolling deceleration 0.5-2 s (m/s^2)": ("rel", 0.10, "same"),
+    "goal step": ("abs", 0.0, "goal detected at any physics substep in both"),
+    "scorer (+1 home)": ("abs", 0.0, "exact"),
+    "episode ended": ("abs", 0.0, "sudden death"),
+    "throw-in shrink x": ("range", (0.7, 0.9), "U(0.7, 0.9) per axis in both"),
+    "throw-in shrink y": ("range", (0.7, 0.9), "same"),
+    "ball height after throw-in (m)": ("range", (0.80, 0.86), "dropped from 0.85 m (centre), stopped"),
+    "ball speed after throw-in (m/s)": ("range", (0.0, 0.6), "velocity zeroed, then one step of fall"),
+}
+
+
+def within(name: str, ours: float, ref: float) -> bool:
+    kind, bound, _ = TOLERANCES[name]
+    if kind == "rel":
+        return abs(ours - ref) <= bound * abs(ref)
+    if kind == "abs":
+        return abs(ours - ref) <= bound
+    lo, hi = bound
+    return lo <= ours <= hi and lo <= ref <= hi
+
+
+def compare(runners: dict, control_timestep: float, only=None) -> list[dict]:
+    """Plays every scenario in dm_control and in each runner. runners: label -> MjxRunner.
+
+    Returns one row per (scenario, quantity) with the reference value and each runner's value.
+    """
+    rows = []
+    dm_envs = {}
+    for name, (home, away, setup, actions, steps, measure) in scenarios(control_timestep).items():
+        if only and name not in only:
+            continue
+        key = (home, away)
+        if key not in dm_envs:
+            dm_envs[key] = dm_control_env(home, away, control_timestep)
+        ref = measure(run_dm_control(dm_envs[key], setup, actions, steps))
+        ours = {label: measure(r[key].run(setup, actions, steps)) for label, r in runners.items()}
+        for q, v in ref.items():
+            rows.append(dict(scenario=name, quantity=q, dm_control=float(v),
+                             **{label: float(o[q]) for label, o in ours.items()}))
+    return rows
