@@ -28,6 +28,7 @@ class Setup:
     ball: tuple[float, float, float]  # ball centre
     ball_vel: tuple[float, float, float] = (0.0, 0.0, 0.0)
     ball_angvel: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    walker_vel: tuple[tuple[float, float], ...] = ()  # initial (vx, vy) per player (default rest)
 
 
 @dataclasses.dataclass
@@ -75,6 +76,8 @@ def run_dm_control(env, setup: Setup, actions: Callable[[int], np.ndarray], step
             physics.bind(joint).qpos = 0.0
             physics.bind(joint).qvel = 0.0
         physics.bind(walker.mjcf_model.find("joint", "steer")).qpos = steer_angle(heading)
+    for player, v in zip(task.players, setup.walker_vel):
+        physics.bind(player.walker._root_joints).qvel = [v[0], v[1], 0.0]  # noqa: SLF001
     # The ball body's origin is 0.35 below its centre (soccer_ball.py).
     # Its free joint moves that origin, so the centre's velocity is v_origin + w x (0, 0, 0.35).
     offset = np.array([0.0, 0.0, 0.35])
@@ -110,6 +113,24 @@ def _trace(rec) -> Trace:
 
 
 # mjx_soccer side.
+def scripted_state(env, state, setup: Setup):
+    """An EnvState of `env` (on the fixed PITCH) with walkers and ball placed as in setup."""
+    lay = env.layout
+    qpos = np.array(state.data.qpos)
+    qvel = np.zeros(env.mj_model.nv)
+    b, bd = lay.ball_qpos, lay.ball_dof
+    qpos[b:b + 3] = setup.ball
+    qpos[b + 3:b + 7] = (1.0, 0.0, 0.0, 0.0)
+    qvel[bd:bd + 3] = setup.ball_vel
+    qvel[bd + 3:bd + 6] = setup.ball_angvel
+    for i, (x, y, heading) in enumerate(setup.walkers):
+        qpos[lay.root_qpos[i]] = (x, y, 0.0)
+        qpos[lay.steer_qpos[i]] = steer_angle(heading)
+    for i, v in enumerate(setup.walker_vel):
+        qvel[lay.root_dof[i, :2]] = v
+    return env.place(state, qpos=qpos, qvel=qvel, pitch=np.array(PITCH))
+
+
 class MjxRunner:
     """Compiles one env's step once and plays scripted setups with it."""
 
@@ -123,18 +144,7 @@ class MjxRunner:
         self._state = jax.jit(self.env.reset)(jax.random.PRNGKey(0))
 
     def initial_state(self, setup: Setup):
-        env, lay = self.env, self.env.layout
-        qpos = np.array(self._state.data.qpos)
-        qvel = np.zeros(env.mj_model.nv)
-        b, bd = lay.ball_qpos, lay.ball_dof
-        qpos[b:b + 3] = setup.ball
-        qpos[b + 3:b + 7] = (1.0, 0.0, 0.0, 0.0)
-        qvel[bd:bd + 3] = setup.ball_vel
-        qvel[bd + 3:bd + 6] = setup.ball_angvel
-        for i, (x, y, heading) in enumerate(setup.walkers):
-            qpos[lay.root_qpos[i]] = (x, y, 0.0)
-            qpos[lay.steer_qpos[i]] = steer_angle(heading)
-        return env.place(self._state, qpos=qpos, qvel=qvel, pitch=np.array(PITCH))
+        return scripted_state(self.env, self._state, setup)
 
     def run(self, setup: Setup, actions: Callable[[int], np.ndarray], steps: int) -> Trace:
         lay = self.env.layout

@@ -73,7 +73,10 @@ def pitch_diagonal(pitch: jax.Array) -> jax.Array:
 
 
 def _angle(v: jax.Array) -> jax.Array:
-    return jnp.mod(jnp.arctan2(v[..., 1], v[..., 0]), 2 * jnp.pi) / (2 * jnp.pi)
+    """atan2 mapped to [0, 1); a (near-)zero vector has angle 0 whatever the signs of its zeros."""
+    angle = jnp.mod(jnp.arctan2(v[..., 1], v[..., 0]), 2 * jnp.pi) / (2 * jnp.pi)
+    tiny = jnp.max(jnp.abs(v), axis=-1) < 1e-9
+    return jnp.where(tiny | (angle >= 1.0), 0.0, angle)
 
 
 def polar_position(v: jax.Array, diagonal: jax.Array) -> jax.Array:

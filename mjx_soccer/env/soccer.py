@@ -198,11 +198,14 @@ class SoccerEnv:
         return jnp.clip(actions, -1.0, 1.0).reshape(-1)  # actuators are per player: roll, steer[, kick]
 
     def _throw_in(self, key, data, pitch):
-        """dm_control's throw-in: a ball outside the field is moved inwards, dropped, stopped."""
+        """dm_control's throw-in: a ball outside the field is moved inwards, dropped, stopped.
+
+        A ball inside a goal box (only possible when placed there) is left to be scored.
+        """
         b, bd = self.layout.ball_qpos, self.layout.ball_dof
         ball = data.qpos[b:b + 3]
         field = pitch - 2 * arena.GOAL_HALF_DEPTH
-        off = jnp.any(jnp.abs(ball[:2]) >= field)
+        off = jnp.any(jnp.abs(ball[:2]) >= field) & (self._goal(ball, pitch) == 0)
         shrink = jax.random.uniform(key, (2,), minval=0.7, maxval=0.9)
         thrown = jnp.append(ball[:2] * shrink, arena.THROW_IN_BALL_Z + arena.BALL_RADIUS)
         qpos = data.qpos.at[b:b + 3].set(jnp.where(off, thrown, ball))

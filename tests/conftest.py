@@ -1,0 +1,45 @@
+"""Test set-up: CPU JAX with two host devices, a persistent compile cache, shared compiled envs."""
+
+import os
+
+os.environ.setdefault("JAX_PLATFORMS", "cpu")
+# Two fake devices for sharding tests. Single-threaded Eigen: jaxlib 0.10's CPU runtime can hang
+# on batched MJX programs with its multi-threaded Eigen pool on a 2-core machine.
+os.environ["XLA_FLAGS"] = (os.environ.get("XLA_FLAGS", "") + " --xla_force_host_platform_device_count=2"
+                           " --xla_cpu_multi_thread_eigen=false intra_op_parallelism_threads=1")
+os.environ.setdefault("MUJOCO_GL", "disable")
+
+import jax  # noqa: E402
+import pytest  # noqa: E402
+
+jax.config.update("jax_compilation_cache_dir", os.path.join(os.path.dirname(__file__), "..", ".jax_cache"))
+jax.config.update("jax_persistent_cache_min_compile_time_secs", 2.0)
+
+
+class CompiledEnv:
+    """An env with its jitted reset, step and batched step, compiled once per test session."""
+
+    def __init__(self, home, away, **options):
+        from mjx_soccer.env import make
+
+        self.env = make(home, away, **options)
+        self.reset = jax.jit(self.env.reset)
+        self.step = jax.jit(self.env.step)
+        self.vreset = jax.jit(jax.vmap(self.env.reset))
+        self.vstep = jax.jit(jax.vmap(self.env.step))
+
+
+_CACHE = {}
+
+
+@pytest.fixture(scope="session")
+def compiled():
+    """compiled(home, away, **options) -> CompiledEnv, shared across the session."""
+
+    def get(home, away, **options):
+        key = (home, away, tuple(sorted(options.items())))
+        if key not in _CACHE:
+            _CACHE[key] = CompiledEnv(home, away, **options)
+        return _CACHE[key]
+
+    return get

@@ -1,0 +1,333 @@
+"""The MJX soccer env: shapes, determinism, rules, rewards, statistics, symmetry, stability."""
+
+import math
+
+import jax
+import jax.numpy as jnp
+import mujoco
+import numpy as np
+import pytest
+
+from mjx_soccer.env import METRIC_NAMES, EnvConfig, make
+from mjx_soccer.env import arena
+from mjx_soccer.parity import FIELD, PITCH, Setup, scripted_state, steer_angle
+
+SHAPES = [(1, 0), (1, 1), (2, 2)]
+DIAG = 2 * math.hypot(*PITCH)
+
+
+def placed(c, setup):
+    return scripted_state(c.env, c.reset(jax.random.PRNGKey(0)), setup)
+
+
+def still(c):
+    return jnp.zeros((c.env.num_players, c.env.action_size))
+
+
+@pytest.mark.parametrize("home,away", SHAPES)
+def test_shapes_and_ranges(compiled, home, away):
+    c = compiled(home, away)
+    env = c.env
+    a, d = home + away, 18 + 6 * (home + away - 1)
+    assert (env.num_players, env.observation_size, env.action_size) == (a, d, 2)
+    s = c.reset(jax.random.PRNGKey(1))
+    s = c.step(s, jax.random.uniform(jax.random.PRNGKey(2), (a, 2), minval=-1, maxval=1))
+    assert s.obs.shape == s.next_obs.shape == (a, d) and s.obs.dtype == jnp.float32
+    assert s.reward.shape == (a,) and s.terminated.shape == () and s.truncated.shape == ()
+    assert set(s.metrics) == set(METRIC_NAMES)
+    assert all(v.shape == () for v in s.metrics.values())
+    assert np.all(np.abs(np.asarray(s.obs)) <= 1.0) and np.all(np.isfinite(np.asarray(s.obs)))
+    assert list(env.team) == [0] * home + [1] * away
+
+
+def test_same_key_same_result(compiled):
+    c = compiled(1, 1)
+    actions = jax.random.uniform(jax.random.PRNGKey(3), (5, 2, 2), minval=-1, maxval=1)
+
+    def play(seed):
+        s = c.reset(jax.random.PRNGKey(seed))
+        for a in actions:
+            s = c.step(s, a)
+        return s
+
+    s1, s2, s3 = play(7), play(7), play(8)
+    for x, y in zip(jax.tree.leaves(s1), jax.tree.leaves(s2)):
+        np.testing.assert_array_equal(np.asarray(x), np.asarray(y))
+    assert not np.allclose(np.asarray(s1.data.qpos), np.asarray(s3.data.qpos))
+
+
+@pytest.mark.parametrize("kwargs,needle", [
+    (dict(home=3, away=0), "(3, 0)"),
+    (dict(home=1, away=3), "(1, 3)"),
+    (dict(home=1, away=1, control_timestep=0.033), "control_timestep=0.033"),
+    (dict(home=1, away=1, reward="shaped"), "reward='shaped'"),
+    (dict(home=1, away=1, pitch="huge"), "pitch='huge'"),
+    (dict(home=1, away=1, colour="red"), "'colour'"),
+])
+def test_bad_arguments_are_named(kwargs, needle):
+    with pytest.raises(ValueError) as err:
+        make(**kwargs)
+    assert needle in str(err.value) and "\n" not in str(err.value)
+
+
+def test_bad_action_shape(compiled):
+    c = compiled(1, 1)
+    s = c.reset(jax.random.PRNGKey(0))
+    with pytest.raises(ValueError, match=r"actions of shape \(2, 3\).*expected \(2, 2\)"):
+        c.env.step(s, jnp.zeros((2, 3)))
+
+
+def test_derived_config():
+    cfg = EnvConfig(home=1, away=0)
+    assert cfg.max_episode_steps == 600 and cfg.n_substeps == 10
+    assert cfg.alpha == pytest.approx(60.1) and cfg.beta == pytest.approx(6.01)
+    assert EnvConfig(home=2, away=2).episode_time_limit == 45.0
+    assert EnvConfig(home=2, away=2, control_timestep=0.1).max_episode_steps == 450
+
+
+def test_heading_matches_mujoco_frame(compiled):
+    """The yaw used for observations equals head_body's frame in MuJoCo's own kinematics."""
+    c = compiled(1, 1)
+    s = c.reset(jax.random.PRNGKey(4))
+    m = c.env.mj_model
+    d = mujoco.MjData(m)
+    d.qpos[:] = np.asarray(s.data.qpos)
+    mujoco.mj_forward(m, d)
+    for i, name in enumerate(["home0", "away0"]):
+        body = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, f"{name}/head_body")
+        yaw = arena.HEAD_BODY_YAW - float(s.data.qpos[c.env.layout.steer_qpos[i]])
+        np.testing.assert_allclose(d.xmat[body].reshape(3, 3)[:2, 0], [math.cos(yaw), math.sin(yaw)], atol=1e-5)
+
+
+def test_observation_layout(compiled):
+    """Ball straight ahead at 6 m: ego angle 0.5 (forward is the frame's -x), distance 6 / diagonal."""
+    c = compiled(1, 0)
+    s = placed(c, Setup(((0.0, 0.0, 0.0),), (6.0, 0.0, 0.35)))
+    o = np.asarray(s.obs[0])
+    np.testing.assert_allclose(o[0:2], [6.0 / DIAG, 0.5], atol=1e-5)
+    goal_x = PITCH[0] - arena.GOAL_HALF_DEPTH
+    np.testing.assert_allclose(o[6:8], [goal_x / DIAG, 0.5], atol=1e-5)  # opponent goal ahead
+    np.testing.assert_allclose(o[8:10], [goal_x / DIAG, 0.0], atol=1e-5)  # own goal behind
+    assert o[17] == 0.0  # not kickable
+    s = placed(c, Setup(((0.0, 0.0, 0.0),), (1.2, 0.0, 0.35)))
+    assert float(s.obs[0, 17]) == 1.0  # 1.2 m < 0.03 * diagonal = 1.8 m
+
+
+@pytest.mark.parametrize("sign", [1, -1])
+def test_goal_terminates_and_pays_alpha(compiled, sign):
+    c = compiled(1, 1)
+    goal_x = sign * (PITCH[0] - 1.0)
+    s = placed(c, Setup(((0.0, -8.0, 0.0), (0.0, 8.0, math.pi)), (goal_x, 0.0, 0.35)))
+    s2 = c.step(s, still(c))
+    alpha = c.env.cfg.alpha
+    assert bool(s2.terminated) and not bool(s2.truncated)
+    np.testing.assert_allclose(np.asarray(s2.reward), [sign * alpha, -sign * alpha])
+    assert float(s2.metrics["goals/home"]) == (sign == 1) and float(s2.metrics["goals/away"]) == (sign == -1)
+    assert int(s2.t) == 0 and not np.allclose(np.asarray(s2.obs), np.asarray(s2.next_obs))  # auto-reset
+    sparse = compiled(1, 1, reward="sparse")
+    s3 = sparse.step(placed(sparse, Setup(((0.0, -8.0, 0.0), (0.0, 8.0, math.pi)), (goal_x, 0.0, 0.35))),
+                     still(sparse))
+    np.testing.assert_allclose(np.asarray(s3.reward), [sign, -sign])
+
+
+def test_goal_needs_the_mouth(compiled):
+    """A ball beyond the goal line but outside the goal's width is not a goal (it is thrown in)."""
+    c = compiled(1, 1)
+    s = placed(c, Setup(((0.0, -8.0, 0.0), (0.0, 8.0, math.pi)), (PITCH[0] - 1.0, 0.5 * PITCH[1] + 2.0, 0.35)))
+    s = c.step(s, still(c))
+    assert float(s.metrics["throw_in"]) == 1.0 and not bool(s.terminated)
+
+
+def test_moving_towards_the_ball_earns_minus_delta_d(compiled):
+    c = compiled(1, 0)
+    s = placed(c, Setup(((0.0, 0.0, 0.0),), (10.0, 0.0, 0.35), walker_vel=((3.0, 0.0),)))
+    s2 = c.step(s, still(c))
+    q = np.asarray(s2.data.qpos)
+    lay = c.env.layout
+    d_new = np.linalg.norm(q[lay.ball_qpos:lay.ball_qpos + 2] - q[lay.root_qpos[0, :2]]) / DIAG
+    expected = -(d_new - 10.0 / DIAG) - 0.1
+    assert d_new < 10.0 / DIAG - 0.1 / DIAG  # it did move towards the ball
+    np.testing.assert_allclose(float(s2.reward[0]), expected, atol=1e-5)
+    assert float(s2.reward[0]) > -0.1
+
+
+def test_first_kickable_step_earns_beta_once(compiled):
+    c = compiled(1, 0)
+    # 1.95 m away moving at 6 m/s: 0.03 * diagonal = 1.8 m is crossed during the first step.
+    s = placed(c, Setup(((0.0, 0.0, 0.0),), (1.95, 0.0, 0.35), walker_vel=((6.0, 0.0),)))
+    assert not bool(s.kickable_ever[0])
+    s2 = c.step(s, still(c))
+    np.testing.assert_allclose(float(s2.reward[0]), c.env.cfg.beta - 0.1, atol=1e-6)
+    assert bool(s2.kickable_ever[0]) and float(s2.obs[0, 17]) == 1.0
+    s3 = c.step(s2, still(c))
+    assert float(s3.reward[0]) < 1.0  # the kickable-before branch, not beta again
+
+
+def test_throw_in_moves_the_ball_inwards(compiled):
+    c = compiled(1, 1)
+    start = np.array([3.0, -(FIELD[1] + 1.5)])
+    s = placed(c, Setup(((0.0, -8.0, 0.0), (0.0, 8.0, math.pi)), (start[0], start[1], 0.35)))
+    s = c.step(s, still(c))
+    b = c.env.layout.ball_qpos
+    ball = np.asarray(s.data.qpos[b:b + 3])
+    assert float(s.metrics["throw_in"]) == 1.0
+    assert np.all((ball[:2] / start >= 0.7) & (ball[:2] / start <= 0.9))
+    assert 0.80 < ball[2] < 0.86 and int(s.last_hit) == -1
+
+
+def test_time_limit_truncates_and_resets_freshly(compiled):
+    c = compiled(1, 1, time_limit=0.5)
+    s = c.reset(jax.random.PRNGKey(5))
+    first_pitch, first_ball = np.asarray(s.pitch), np.asarray(s.data.qpos[:3])
+    for i in range(10):
+        assert not bool(s.truncated)
+        s = c.step(s, still(c))
+    assert bool(s.truncated) and not bool(s.terminated)
+    assert int(s.t) == 0 and float(s.metrics["episode_length"]) == 10.0
+    assert not np.allclose(np.asarray(s.obs), np.asarray(s.next_obs))
+    assert not np.allclose(np.asarray(s.data.qpos[:3]), first_ball)
+    assert not np.allclose(np.asarray(s.pitch), first_pitch)
+
+
+def test_kickoffs_are_fresh_and_clear(compiled):
+    c = compiled(2, 2)
+    s = c.vreset(jax.random.split(jax.random.PRNGKey(6), 32))
+    lay, cfg = c.env.layout, c.env.cfg
+    q = np.asarray(s.data.qpos)
+    pitch = np.asarray(s.pitch)
+    (lo, hi) = cfg.pitch_range
+    assert np.all(pitch >= np.array(lo) - 1e-4) and np.all(pitch <= np.array(hi) + 1e-4)
+    np.testing.assert_allclose(pitch[:, 0] / pitch[:, 1], 20.0 / 15.0, rtol=1e-5)  # aspect ratio kept
+    ball = q[:, lay.ball_qpos:lay.ball_qpos + 2]
+    walkers = q[:, lay.root_qpos[:, :2]]
+    gap = np.linalg.norm(walkers - ball[:, None], axis=-1)
+    assert gap.min() > arena.BALL_RADIUS + arena.WALKER_REACH
+    assert np.all(np.abs(ball) <= 0.6 * pitch + 1e-4) and np.all(np.abs(walkers) <= 0.6 * pitch[:, None] + 1e-4)
+    assert len(np.unique(ball[:, 0])) == 32 and np.ptp(q[:, lay.steer_qpos]) > 4.0
+
+
+def _touching(c, toucher, last_hit, dist_since):
+    """2v2 with the ball against `toucher`'s shell, as if last touched by `last_hit`."""
+    walkers = ((-6.0, -6.0, 0.0), (0.0, 0.0, 0.0), (6.0, 6.0, math.pi), (6.0, -6.0, math.pi))
+    x, y, heading = walkers[toucher]
+    ball = (x + 0.69 * math.cos(heading), y + 0.69 * math.sin(heading), 0.35)
+    s = placed(c, Setup(walkers, ball))
+    return s.replace(last_hit=jnp.asarray(last_hit, jnp.int32), dist_since_hit=jnp.asarray(dist_since, jnp.float32))
+
+
+def test_pass_and_interception_statistics(compiled):
+    c = compiled(2, 2)
+    s = c.step(_touching(c, toucher=1, last_hit=0, dist_since=12.0), still(c))  # teammate's long pass
+    m = {k: float(v) for k, v in s.metrics.items()}
+    assert (m["pass/home"], m["pass_10m/home"], m["interception/home"], m["interception/away"]) == (1, 1, 0, 0)
+    assert int(s.last_hit) == 1 and float(s.dist_between_hits) == pytest.approx(12.0)
+    s = c.step(_touching(c, toucher=1, last_hit=2, dist_since=3.0), still(c))  # short ball from away0
+    m = {k: float(v) for k, v in s.metrics.items()}
+    assert (m["pass/home"], m["interception/home"], m["interception_10m/home"]) == (0, 1, 0)
+    s = c.step(_touching(c, toucher=1, last_hit=-1, dist_since=0.0), still(c))  # first touch: neither
+    m = {k: float(v) for k, v in s.metrics.items()}
+    assert m["pass/home"] == 0 and m["interception/home"] == 0 and int(s.last_hit) == 1
+
+
+def test_vel_to_ball_and_spread_out(compiled):
+    c = compiled(2, 2)
+    walkers = ((-6.0, 0.0, 0.0), (4.0, 0.0, 0.0), (6.0, 8.0, math.pi), (6.0, 10.0, math.pi))
+    s = placed(c, Setup(walkers, (0.0, -5.0, 0.35), walker_vel=((2.0, 0.0), (0.0, 0.0), (0, 0), (0, 0))))
+    s = c.step(s, still(c))
+    m = {k: float(v) for k, v in s.metrics.items()}
+    lay = c.env.layout
+    q, v = np.asarray(s.data.qpos), np.asarray(s.data.qvel)
+    to_ball = q[lay.ball_qpos:lay.ball_qpos + 2] - q[lay.root_qpos[:2, :2]]
+    vel = v[lay.root_dof[:2, :2]]
+    expected = np.mean(np.sum(vel * to_ball / np.linalg.norm(to_ball, axis=-1, keepdims=True), axis=-1))
+    assert vel[0, 0] > 1.0 and m["vel_to_ball/home"] == pytest.approx(expected, rel=1e-4)
+    assert m["teammate_spread_out/home"] == 1.0 and m["teammate_spread_out/away"] == 0.0
+
+
+def _mirror(env, s):
+    """Swap home i <-> away i and rotate the field by pi: every player sees the same game."""
+    lay = env.layout
+    n = env.cfg.home
+    perm = list(range(n, 2 * n)) + list(range(n))
+    q, v = np.array(s.data.qpos), np.array(s.data.qvel)
+    q2, v2 = q.copy(), v.copy()
+    b, bd = lay.ball_qpos, lay.ball_dof
+    q2[b:b + 2], v2[bd:bd + 2], v2[bd + 3:bd + 5] = -q[b:b + 2], -v[bd:bd + 2], -v[bd + 3:bd + 5]
+    for i, j in enumerate(perm):  # player i of the mirror is player j of the original
+        q2[lay.root_qpos[i, :2]] = -q[lay.root_qpos[j, :2]]
+        q2[lay.root_qpos[i, 2]] = q[lay.root_qpos[j, 2]]
+        v2[lay.root_dof[i, :2]] = -v[lay.root_dof[j, :2]]
+        q2[lay.steer_qpos[i]] = q[lay.steer_qpos[j]] + math.pi
+        v2[lay.steer_dof[i]] = v[lay.steer_dof[j]]
+    return env.place(s, qpos=q2, qvel=v2), perm
+
+
+def _assert_same_obs(a, b, atol):
+    """Observations equal up to atol, angles (odd features) compared on the circle."""
+    diff = np.abs(np.asarray(a) - np.asarray(b))
+    diff[..., 1::2] = np.minimum(diff[..., 1::2], 1.0 - diff[..., 1::2])
+    assert diff.max() <= atol, (diff.max(), np.unravel_index(diff.argmax(), diff.shape))
+
+
+@pytest.mark.parametrize("home,away", [(1, 1), (2, 2)])
+def test_mirror_symmetry(compiled, home, away):
+    """Swap the teams and rotate the field by pi: observations and rewards swap.
+
+    Observations are compared exactly on the same states; rewards (1e-3) and positions (5 mm)
+    after steps loosely, since the two copies' physics differ by rounding (the Newton solver couples every
+    constraint of a match, and a permuted match rounds differently: seen 0.2 % on one turn rate).
+    """
+    c = compiled(home, away)
+    s = c.reset(jax.random.PRNGKey(9))
+    s = c.env.place(s, qpos=s.data.qpos)
+    lay = c.env.layout
+    actions = jax.random.uniform(jax.random.PRNGKey(10), (6, home + away, 2), minval=-1, maxval=1)
+    for a in actions:
+        m, perm = _mirror(c.env, s)
+        _assert_same_obs(m.obs, np.asarray(c.env.place(s, qpos=s.data.qpos, qvel=s.data.qvel).obs)[perm], 1e-5)
+        s2, m2 = c.step(s, a), c.step(m, a[np.array(perm)])
+        np.testing.assert_allclose(np.asarray(m2.reward), np.asarray(s2.reward)[perm], atol=1e-3)
+        pos, mpos = np.asarray(s2.data.qpos)[lay.root_qpos[:, :2]], np.asarray(m2.data.qpos)[lay.root_qpos[:, :2]]
+        np.testing.assert_allclose(-mpos, pos[perm], atol=5e-3)
+        s = s2
+
+
+def test_no_nan_over_long_random_rollouts(compiled):
+    """Default solver settings (2 Newton iterations) stay finite over 30 s of random play."""
+    c = compiled(2, 2)
+    env = c.env
+
+    @jax.jit
+    def rollout(s, key):
+        def body(s, k):
+            a = jax.random.uniform(k, (8, env.num_players, 2), minval=-1, maxval=1)
+            s = jax.vmap(env.step)(s, a)
+            return s, (s.metrics["nonfinite"], jnp.all(jnp.isfinite(s.obs)), s.terminated | s.truncated)
+        return jax.lax.scan(body, s, jax.random.split(key, 600))
+
+    s = c.vreset(jax.random.split(jax.random.PRNGKey(11), 8))
+    s, (bad, finite, done) = rollout(s, jax.random.PRNGKey(12))
+    assert float(bad.sum()) == 0 and bool(finite.all())
+    assert int(s.nonfinite_resets.sum()) == 0
+    assert np.all(np.isfinite(np.asarray(s.data.qpos)))
+
+
+def test_step_traces_once(compiled):
+    c = compiled(1, 1)
+    traces = []
+
+    def counted(s, a):
+        traces.append(1)
+        return c.env.step(s, a)
+
+    f = jax.jit(counted)
+    s = c.reset(jax.random.PRNGKey(0))
+    for _ in range(3):
+        s = f(s, still(c))
+    assert len(traces) == 1
+
+
+def test_steer_angle_round_trip():
+    for heading in (-2.0, 0.0, 1.0, 3.0):
+        yaw = arena.HEAD_BODY_YAW - steer_angle(heading)
+        assert math.isclose(math.cos(yaw + math.pi), math.cos(heading), abs_tol=1e-9)
