@@ -26,6 +26,9 @@ import jax.numpy as jnp
 import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+from mjx_soccer.runtime import configure_cpu_threads  # noqa: E402
+
+configure_cpu_threads()
 from mjx_soccer.env import make  # noqa: E402
 
 SCENARIOS = {"1v0": (1, 0), "1v1": (1, 1), "2v2": (2, 2)}

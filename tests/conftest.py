@@ -2,11 +2,11 @@
 
 import os
 
+from mjx_soccer.runtime import configure_cpu_threads
+
 os.environ.setdefault("JAX_PLATFORMS", "cpu")
-# Two fake devices for sharding tests. Single-threaded Eigen: jaxlib 0.10's CPU runtime can hang
-# on batched MJX programs with its multi-threaded Eigen pool on a 2-core machine.
-os.environ["XLA_FLAGS"] = (os.environ.get("XLA_FLAGS", "") + " --xla_force_host_platform_device_count=2"
-                           " --xla_cpu_multi_thread_eigen=false intra_op_parallelism_threads=1")
+os.environ["XLA_FLAGS"] = os.environ.get("XLA_FLAGS", "") + " --xla_force_host_platform_device_count=2"
+configure_cpu_threads()
 os.environ.setdefault("MUJOCO_GL", "disable")
 
 import jax  # noqa: E402
