@@ -120,12 +120,21 @@ def main(argv=None) -> int:
     p.add_argument("--solver-iterations", type=int, default=2)
     p.add_argument("--ls-iterations", type=int, default=4)
     p.add_argument("--cone", default="elliptic")
+    p.add_argument("--set", action="append", default=[], metavar="OPTION=VALUE",
+                   help="any other env option, e.g. --set implicit_damping=true (repeatable)")
     p.add_argument("--dm-control-steps", type=int, default=200, help="0 skips dm_control")
     p.add_argument("--json", default=None, help="append one JSON line per measurement here")
     args = p.parse_args(argv)
     env_options = dict(control_timestep=args.control_timestep, physics_timestep=args.physics_timestep,
                        solver_iterations=args.solver_iterations, ls_iterations=args.ls_iterations,
                        cone=args.cone)
+    for item in args.set:
+        name, _, value = item.partition("=")
+        try:
+            env_options[name] = _parse_option(name, value)
+        except ValueError as e:
+            print(f"error: {e}", file=sys.stderr)
+            return 2
     scenarios = [s for s in args.scenarios.split(",") if s]
     for s in scenarios:
         if s not in SCENARIOS:
@@ -156,6 +165,25 @@ def main(argv=None) -> int:
               f"{_fmt(r.get('mem_mb_per_1k')):>8} {_fmt(r.get('ratio_vs_dm_control')):>12} "
               f"{_fmt(r.get('nonfinite_steps')):>9}")
     return 0
+
+
+def _parse_option(name: str, value: str):
+    import dataclasses
+
+    from mjx_soccer.env import EnvConfig
+    fields = {f.name: f for f in dataclasses.fields(EnvConfig)}
+    if name not in fields:
+        raise ValueError(f"env option {name!r} is not allowed: one of {sorted(fields)}")
+    default = getattr(EnvConfig(), name)
+    if isinstance(default, bool):
+        if value.lower() not in ("true", "false"):
+            raise ValueError(f"{name}={value!r} is not allowed: true or false")
+        return value.lower() == "true"
+    if isinstance(default, int):
+        return int(value)
+    if isinstance(default, float):
+        return float(value)
+    return value
 
 
 def _fmt(x):

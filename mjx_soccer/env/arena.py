@@ -123,7 +123,9 @@ def build_mjcf(cfg: EnvConfig) -> str:
     return f"""<mujoco model="mjx_soccer_{cfg.home}v{cfg.away}">
   <compiler angle="radian" fusestatic="true" autolimits="true"/>
   <option timestep="{cfg.physics_timestep}" solver="Newton" iterations="{cfg.solver_iterations}"
-          ls_iterations="{cfg.ls_iterations}" cone="{cone}" integrator="Euler"/>
+          ls_iterations="{cfg.ls_iterations}" cone="{cone}" integrator="Euler">
+    <flag eulerdamp="{'enable' if cfg.implicit_damping else 'disable'}"/>
+  </option>
   <default>
     <geom contype="0" conaffinity="0"/>
   </default>

@@ -59,13 +59,16 @@ class EnvConfig:
     """Line-search iterations per Newton iteration."""
     cone: str = "elliptic"
     """Friction cone: 'elliptic' (dm_control's) or 'pyramidal' (fails the rolling-ball parity test)."""
+    implicit_damping: bool = False
+    """Euler with implicit joint damping as dm_control (an extra factorisation per physics step);
+    off integrates the damping explicitly, which the parity tests accept."""
     impl: str = "jax"
     """MJX backend. Only 'jax' here: MuJoCo Warp's wheel cannot be carried to our GPU machine."""
     kickable_distance: float = 0.03
     """lambda: normalised player-ball distance under which the ball is kickable."""
     spawn_ratio: float = 0.6
     """Kick-off positions are uniform in +-spawn_ratio * (length, width)."""
-    kickoff_candidates: int = 16
+    kickoff_candidates: int = 8
     """Kick-offs drawn per reset; the first without overlaps is used (dm_control re-draws)."""
 
     def __post_init__(self):

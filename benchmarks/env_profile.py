@@ -1,0 +1,106 @@
+"""Where a control step's time goes: MJX pipeline stages and the env's own work, per match-step.
+
+    python benchmarks/env_profile.py --scenario 2v2 --batch 16384
+
+Times cumulative prefixes of MJX's forward pipeline (kinematics, inertia, collision,
+constraints, velocity terms, actuation, solver, integration) over a batch of matches from real
+kick-offs, then one full env.step (substeps plus observations, rewards, statistics, throw-in and
+auto-reset). Differences between prefixes give each stage's cost. Uses MJX's internal modules
+(mujoco.mjx._src) as they are in mujoco-mjx 3.17.0.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import sys
+import time
+
+import jax
+import jax.numpy as jnp
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+from mjx_soccer.runtime import configure_cpu_threads  # noqa: E402
+
+configure_cpu_threads()
+from mujoco.mjx._src import collision_driver, constraint, forward, smooth, solver  # noqa: E402
+
+from mjx_soccer.env import make  # noqa: E402
+
+STAGES = [
+    ("kinematics + com", lambda m, d: smooth.com_pos(m, smooth.kinematics(m, d))),
+    ("crb + factor_m", lambda m, d: smooth.factor_m(m, smooth.crb(m, d))),
+    ("collision", collision_driver.collision),
+    ("make_constraint + transmission", lambda m, d: smooth.transmission(m, constraint.make_constraint(m, d))),
+    ("fwd_velocity", forward.fwd_velocity),
+    ("actuation + acceleration", lambda m, d: forward.fwd_acceleration(m, forward.fwd_actuation(m, d))),
+    ("solver", solver.solve),
+    ("euler integrate", forward.euler),
+]
+
+
+def _time(fn, args, repeats):
+    out = fn(*args)
+    jax.block_until_ready(out)
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        jax.block_until_ready(fn(*args))
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times)
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--scenario", default="2v2", choices=["1v0", "1v1", "2v2"])
+    p.add_argument("--batch", type=int, default=16384)
+    p.add_argument("--iters", type=int, default=20, help="physics steps per timed call")
+    p.add_argument("--repeats", type=int, default=3)
+    args = p.parse_args(argv)
+    home, away = {"1v0": (1, 0), "1v1": (1, 1), "2v2": (2, 2)}[args.scenario]
+    env = make(home, away)
+    state = jax.jit(jax.vmap(env.reset))(jax.random.split(jax.random.PRNGKey(0), args.batch))
+    models = jax.vmap(env.match_model)(state.pitch)
+    data = state.data
+    print(f"# {jax.devices()[0].device_kind}, {args.scenario}, batch {args.batch}, nv {env.mj_model.nv}, "
+          f"{env.cfg.n_substeps} substeps per control step")
+
+    def prefix(k):
+        def run(m, d):
+            def body(d, _):
+                out = d
+                for _, stage in STAGES[:k]:
+                    out = stage(m, out)
+                # Feed the result back so that nothing is loop-invariant.
+                bump = 1e-12 * (jnp.sum(out.qpos) + jnp.sum(out.qacc) + jnp.sum(out.cvel))
+                return d.replace(qpos=d.qpos + bump), None
+            return jax.lax.scan(body, d, None, length=args.iters)[0]
+        return jax.jit(jax.vmap(run))
+
+    rows, prev = [], 0.0
+    for k in range(1, len(STAGES) + 1):
+        t = _time(prefix(k), (models, data), args.repeats) / args.iters
+        rows.append((STAGES[k - 1][0], t - prev, t))
+        prev = t
+    full_step = jax.jit(jax.vmap(env.step))
+    actions = jnp.zeros((args.batch, env.num_players, env.action_size))
+
+    def env_steps(s):
+        return jax.lax.scan(lambda s, _: (full_step(s, actions), None), s, None, length=args.iters)[0]
+
+    t_env = _time(jax.jit(env_steps), (state,), args.repeats) / args.iters
+    per_phys = prev
+    print(f"\n{'stage':>32} {'us / physics step / 1k matches':>30} {'share':>7}")
+    for name, dt, _ in rows:
+        print(f"{name:>32} {dt / args.batch * 1e3 * 1e6:>30.1f} {dt / per_phys:>7.1%}")
+    physics = per_phys * env.cfg.n_substeps
+    print(f"\n{'one physics step (sum)':>32} {per_phys / args.batch * 1e9:>30.1f}")
+    print(f"{'control step: substeps':>32} {physics / args.batch * 1e9:>30.1f} {physics / t_env:>7.1%}")
+    print(f"{'control step: env.step total':>32} {t_env / args.batch * 1e9:>30.1f}")
+    print(f"{'env.step match-steps/s':>32} {args.batch / t_env:>30,.0f}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
