@@ -1,0 +1,1 @@
+"""Learners: networks, TD3 and replay buffers (flax/optax; the env never imports these)."""

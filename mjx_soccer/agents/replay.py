@@ -1,0 +1,66 @@
+"""Device-resident ring buffers of transitions, with uniform and experience-sharing sampling.
+
+Pure functions over a `Buffer` pytree (struct of arrays, each field keeping its dtype), in the
+style of flashbax: `init_buffer(capacity, example)`, `add(buf, batch)`, `sample(buf, key, n)`,
+`sample_shared(buffers, key, batch_size)`. No Python-side counters: `ptr` and `size` are arrays,
+so a buffer can live in a jitted training carry and be donated.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Any
+
+import jax
+import jax.numpy as jnp
+
+
+@jax.tree_util.register_dataclass
+@dataclasses.dataclass(frozen=True)
+class Buffer:
+    data: Any  # pytree of arrays [capacity, ...]
+    ptr: jax.Array  # i32: next slot to write
+    size: jax.Array  # i32: number of valid slots (<= capacity)
+
+    @property
+    def capacity(self) -> int:
+        return jax.tree.leaves(self.data)[0].shape[0]
+
+
+def init_buffer(capacity: int, example: Any) -> Buffer:
+    """An empty buffer for transitions shaped like `example` (a pytree of one transition)."""
+    if capacity < 1:
+        raise ValueError(f"capacity={capacity} is not allowed: a positive number of transitions")
+    data = jax.tree.map(lambda x: jnp.zeros((capacity,) + jnp.shape(x), jnp.asarray(x).dtype), example)
+    return Buffer(data=data, ptr=jnp.zeros((), jnp.int32), size=jnp.zeros((), jnp.int32))
+
+
+def add(buf: Buffer, batch: Any) -> Buffer:
+    """Writes a batch of n transitions (leading axis n <= capacity) at the ring position."""
+    cap = buf.capacity
+    n = jax.tree.leaves(batch)[0].shape[0]
+    if n > cap:
+        raise ValueError(f"a batch of {n} transitions does not fit a buffer of capacity {cap}")
+    idx = (buf.ptr + jnp.arange(n)) % cap
+    data = jax.tree.map(lambda store, x: store.at[idx].set(x.astype(store.dtype)), buf.data, batch)
+    return Buffer(data=data, ptr=(buf.ptr + n) % cap, size=jnp.minimum(buf.size + n, cap))
+
+
+def sample(buf: Buffer, key: jax.Array, n: int) -> Any:
+    """n transitions drawn uniformly, with replacement, from the written slots."""
+    idx = jax.random.randint(key, (n,), 0, jnp.maximum(buf.size, 1))
+    return jax.tree.map(lambda store: store[idx], buf.data)
+
+
+def shared_counts(batch_size: int, n_buffers: int) -> int:
+    """Transitions from each buffer under experience sharing: floor(M / (N_total - N_train + 1))."""
+    return batch_size // n_buffers
+
+
+def sample_shared(buffers: list[Buffer], key: jax.Array, batch_size: int) -> Any:
+    """Experience sharing: equal parts from the learner's own buffer (first) and each frozen
+    opponent's buffer, concatenated; floor(batch_size / len(buffers)) from each."""
+    per = shared_counts(batch_size, len(buffers))
+    keys = jax.random.split(key, len(buffers))
+    parts = [sample(b, k, per) for b, k in zip(buffers, keys)]
+    return jax.tree.map(lambda *xs: jnp.concatenate(xs), *parts)

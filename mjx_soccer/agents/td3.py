@@ -1,0 +1,128 @@
+"""TD3 (Fujimoto et al. 2018) for one learner, as pure functions; vmap them over learners.
+
+Clipped double-Q targets, target-policy smoothing, delayed policy and soft target updates
+(optax.incremental_update on policy-update steps, as the authors' code). Timeouts are not
+terminal: the target bootstraps unless the transition `terminated`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Any, NamedTuple
+
+import jax
+import jax.numpy as jnp
+import optax
+
+from mjx_soccer.agents.networks import Actor, NetworkConfig, TwinCritic, init_params
+
+
+@dataclasses.dataclass(frozen=True, kw_only=True)
+class TD3Config:
+    actor_lr: float = 1e-4
+    critic_lr: float = 1e-4
+    gamma: float = 0.99
+    tau: float = 0.005
+    policy_delay: int = 2
+    exploration_noise: float = 0.1
+    target_noise: float = 0.1
+    noise_clip: float = 0.5
+
+    def __post_init__(self):
+        if self.policy_delay < 1:
+            raise ValueError(f"policy_delay={self.policy_delay} is not allowed: a positive integer")
+        if not 0.0 < self.tau <= 1.0:
+            raise ValueError(f"tau={self.tau} is not allowed: in (0, 1]")
+        if not 0.0 <= self.gamma <= 1.0:
+            raise ValueError(f"gamma={self.gamma} is not allowed: in [0, 1]")
+
+
+class Transition(NamedTuple):
+    obs: jax.Array  # f32[..., D]
+    action: jax.Array  # f32[..., A]
+    reward: jax.Array  # f32[...]
+    next_obs: jax.Array  # f32[..., D]
+    terminated: jax.Array  # bool[...]
+
+
+@jax.tree_util.register_dataclass
+@dataclasses.dataclass(frozen=True)
+class TD3State:
+    actor: Any
+    critic: Any
+    target_actor: Any
+    target_critic: Any
+    actor_opt: Any
+    critic_opt: Any
+    step: jax.Array  # i32: critic updates done
+
+    def replace(self, **changes) -> "TD3State":
+        return dataclasses.replace(self, **changes)
+
+
+class TD3:
+    """Networks and optimisers of one learner; methods are pure (jit and vmap them)."""
+
+    def __init__(self, net: NetworkConfig, cfg: TD3Config):
+        self.net, self.cfg = net, cfg
+        self.actor_net, self.critic_net = Actor(net), TwinCritic(net)
+        self.actor_tx, self.critic_tx = optax.adam(cfg.actor_lr), optax.adam(cfg.critic_lr)
+
+    def init(self, key: jax.Array) -> TD3State:
+        actor, critic = init_params(self.net, key)
+        return TD3State(actor=actor, critic=critic, target_actor=actor, target_critic=critic,
+                        actor_opt=self.actor_tx.init(actor), critic_opt=self.critic_tx.init(critic),
+                        step=jnp.zeros((), jnp.int32))
+
+    def act(self, actor_params, obs: jax.Array) -> jax.Array:
+        return self.actor_net.apply({"params": actor_params}, obs)
+
+    def explore(self, actor_params, obs: jax.Array, key: jax.Array) -> jax.Array:
+        a = self.act(actor_params, obs)
+        noise = self.cfg.exploration_noise * jax.random.normal(key, a.shape)
+        return jnp.clip(a + noise, -1.0, 1.0)
+
+    def smoothed_target_action(self, target_actor, next_obs, key):
+        """pi'(s') + clip(N(0, target_noise), -noise_clip, noise_clip), clipped to [-1, 1]."""
+        a = self.act(target_actor, next_obs)
+        eps = jnp.clip(self.cfg.target_noise * jax.random.normal(key, a.shape),
+                       -self.cfg.noise_clip, self.cfg.noise_clip)
+        return jnp.clip(a + eps, -1.0, 1.0)
+
+    def target(self, state: TD3State, batch: Transition, key: jax.Array) -> jax.Array:
+        """y = r + gamma (1 - terminated) min_n Q'_n(s', a~)."""
+        a_next = self.smoothed_target_action(state.target_actor, batch.next_obs, key)
+        q_next = self.critic_net.apply({"params": state.target_critic}, batch.next_obs, a_next)
+        not_done = 1.0 - batch.terminated.astype(jnp.float32)
+        return batch.reward + self.cfg.gamma * not_done * jnp.min(q_next, axis=0)
+
+    def update(self, state: TD3State, batch: Transition, key: jax.Array) -> tuple[TD3State, dict]:
+        """One critic update; every policy_delay-th call also the actor and the targets."""
+        y = jax.lax.stop_gradient(self.target(state, batch, key))
+
+        def critic_loss(params):
+            q = self.critic_net.apply({"params": params}, batch.obs, batch.action)
+            return jnp.mean(jnp.sum((q - y[None]) ** 2, axis=0)), q
+
+        (c_loss, q), grads = jax.value_and_grad(critic_loss, has_aux=True)(state.critic)
+        updates, critic_opt = self.critic_tx.update(grads, state.critic_opt, state.critic)
+        critic = optax.apply_updates(state.critic, updates)
+        state = state.replace(critic=critic, critic_opt=critic_opt, step=state.step + 1)
+
+        def actor_step(s: TD3State):
+            def actor_loss(params):
+                a = self.act(params, batch.obs)
+                return -jnp.mean(self.critic_net.apply({"params": s.critic}, batch.obs, a)[0])
+            a_loss, g = jax.value_and_grad(actor_loss)(s.actor)
+            upd, actor_opt = self.actor_tx.update(g, s.actor_opt, s.actor)
+            actor = optax.apply_updates(s.actor, upd)
+            tau = self.cfg.tau
+            return s.replace(actor=actor, actor_opt=actor_opt,
+                             target_actor=optax.incremental_update(actor, s.target_actor, tau),
+                             target_critic=optax.incremental_update(s.critic, s.target_critic, tau)), a_loss
+
+        def skip(s: TD3State):
+            return s, jnp.zeros(())
+
+        state, a_loss = jax.lax.cond(state.step % self.cfg.policy_delay == 0, actor_step, skip, state)
+        return state, {"critic_loss": c_loss, "actor_loss": a_loss, "q": jnp.mean(q)}

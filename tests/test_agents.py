@@ -1,0 +1,158 @@
+"""Learner building blocks: replay ring buffer, experience sharing, networks, TD3 update."""
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+from mjx_soccer.agents import replay
+from mjx_soccer.agents.networks import Actor, NetworkConfig, TwinCritic, init_params
+from mjx_soccer.agents.td3 import TD3, TD3Config, Transition
+
+
+def _example(d=4):
+    return {"obs": jnp.zeros(d), "step": jnp.zeros((), jnp.int32), "done": jnp.zeros((), bool)}
+
+
+def _batch(start, n, d=4):
+    ids = jnp.arange(start, start + n)
+    return {"obs": jnp.tile(ids[:, None].astype(jnp.float32), (1, d)), "step": ids, "done": ids % 2 == 0}
+
+
+def test_buffer_wraps_around_and_keeps_dtypes():
+    buf = replay.init_buffer(5, _example())
+    buf = jax.jit(replay.add, donate_argnums=0)(buf, _batch(0, 3))
+    assert int(buf.size) == 3 and int(buf.ptr) == 3
+    buf = replay.add(buf, _batch(3, 4))  # 7 written into 5 slots: 5 and 6 overwrite 0 and 1
+    assert int(buf.size) == 5 and int(buf.ptr) == 2
+    assert list(np.asarray(buf.data["step"])) == [5, 6, 2, 3, 4]
+    assert buf.data["step"].dtype == jnp.int32 and buf.data["done"].dtype == jnp.bool_
+    with pytest.raises(ValueError, match="does not fit"):
+        replay.add(buf, _batch(0, 6))
+
+
+def test_samples_come_only_from_written_slots():
+    buf = replay.add(replay.init_buffer(100, _example()), _batch(10, 7))
+    s = jax.jit(replay.sample, static_argnums=2)(buf, jax.random.PRNGKey(0), 500)
+    steps = np.asarray(s["step"])
+    assert set(steps) == set(range(10, 17))  # all written slots seen, nothing else
+    np.testing.assert_array_equal(np.asarray(s["obs"])[:, 0], steps)  # fields stay aligned
+
+
+def test_experience_sharing_batch_composition():
+    own = replay.add(replay.init_buffer(50, _example()), _batch(0, 20))
+    opp1 = replay.add(replay.init_buffer(50, _example()), _batch(1000, 20))
+    opp2 = replay.add(replay.init_buffer(50, _example()), _batch(2000, 20))
+    one = replay.sample_shared([own, opp1], jax.random.PRNGKey(1), 256)  # 1v1: 128 + 128
+    s = np.asarray(one["step"])
+    assert len(s) == 256 and np.sum(s < 1000) == 128 and np.sum(s >= 1000) == 128
+    two = replay.sample_shared([own, opp1, opp2], jax.random.PRNGKey(2), 256)  # 2v2: 85 x 3
+    s = np.asarray(two["step"])
+    assert len(s) == 255 and [np.sum(s < 1000), np.sum((s >= 1000) & (s < 2000)), np.sum(s >= 2000)] == [85] * 3
+    assert replay.shared_counts(256, 3) == 85
+
+
+@pytest.mark.parametrize("n_opp,n_mates,pool", [(0, 0, False), (1, 0, False), (2, 1, True)])
+def test_network_shapes_and_init(n_opp, n_mates, pool):
+    cfg = NetworkConfig(n_opponents=n_opp, n_teammates=n_mates, pool_opponents=pool)
+    actor, critic = init_params(cfg, jax.random.PRNGKey(0))
+    obs = jax.random.uniform(jax.random.PRNGKey(1), (7, cfg.observation_size))
+    a = Actor(cfg).apply({"params": actor}, obs)
+    q = TwinCritic(cfg).apply({"params": critic}, obs, a)
+    assert a.shape == (7, 2) and q.shape == (2, 7)
+    assert float(jnp.abs(a).max()) < 0.05  # small last layer: near-zero initial actions
+    assert not np.allclose(np.asarray(q[0]), np.asarray(q[1]))  # independent twins
+
+
+def test_pooled_network_ignores_opponent_order():
+    cfg = NetworkConfig(n_opponents=2, n_teammates=1, pool_opponents=True)
+    actor, critic = init_params(cfg, jax.random.PRNGKey(0))
+    obs = jax.random.uniform(jax.random.PRNGKey(1), (3, cfg.observation_size))
+    swapped = jnp.concatenate([obs[:, :18], obs[:, 24:30], obs[:, 18:24], obs[:, 30:]], axis=1)
+    np.testing.assert_allclose(Actor(cfg).apply({"params": actor}, obs),
+                               Actor(cfg).apply({"params": actor}, swapped), atol=1e-6)
+    a = jnp.zeros((3, 2))
+    np.testing.assert_allclose(TwinCritic(cfg).apply({"params": critic}, obs, a),
+                               TwinCritic(cfg).apply({"params": critic}, swapped, a), atol=1e-5)
+    plain = NetworkConfig(n_opponents=2, n_teammates=1)
+    pa, _ = init_params(plain, jax.random.PRNGKey(0))
+    assert not np.allclose(Actor(plain).apply({"params": pa}, obs), Actor(plain).apply({"params": pa}, swapped))
+
+
+def _transitions(key, n, d=18):
+    k1, k2, k3 = jax.random.split(key, 3)
+    return Transition(obs=jax.random.uniform(k1, (n, d)), action=jax.random.uniform(k2, (n, 2), minval=-1),
+                      reward=jax.random.normal(k3, (n,)), next_obs=jax.random.uniform(k3, (n, d)),
+                      terminated=jnp.arange(n) % 3 == 0)
+
+
+def _constant(params, value):
+    """Zero every weight; set the output layer's bias to `value` (per twin where stacked)."""
+    params = jax.tree.map(jnp.zeros_like, params)
+    out = params["twins"]["out"] if "twins" in params else params["out"]
+    out["bias"] = jnp.asarray(value, jnp.float32).reshape(out["bias"].shape)
+    return params
+
+
+def test_td3_target_matches_hand_computation():
+    """Critics whose outputs are the constants 3 and 5: y = r + 0.99 (1 - done) min(3, 5)."""
+    agent = TD3(NetworkConfig(), TD3Config())
+    state = agent.init(jax.random.PRNGKey(0))
+    state = state.replace(target_critic=_constant(state.target_critic, [3.0, 5.0]))
+    batch = _transitions(jax.random.PRNGKey(1), 6)
+    y = agent.target(state, batch, jax.random.PRNGKey(2))
+    expected = np.asarray(batch.reward) + 0.99 * (1 - np.asarray(batch.terminated)) * 3.0
+    np.testing.assert_allclose(np.asarray(y), expected, rtol=1e-6)
+
+
+def test_target_policy_smoothing_is_clipped():
+    agent = TD3(NetworkConfig(), TD3Config(target_noise=10.0, noise_clip=0.5))
+    state = agent.init(jax.random.PRNGKey(0))
+    actor = _constant(state.target_actor, [0.0, 0.0])  # pi'(s') = tanh(0) = 0
+    a = agent.smoothed_target_action(actor, jnp.zeros((1000, 18)), jax.random.PRNGKey(1))
+    assert float(jnp.abs(a).max()) == pytest.approx(0.5) and float(jnp.abs(a).mean()) > 0.45
+
+
+def test_policy_and_targets_update_every_d_steps():
+    agent = TD3(NetworkConfig(), TD3Config(policy_delay=2))
+    state = agent.init(jax.random.PRNGKey(0))
+    update = jax.jit(agent.update)
+    batch = _transitions(jax.random.PRNGKey(1), 32)
+    changed = []
+    for i in range(4):
+        new, _ = update(state, batch, jax.random.PRNGKey(10 + i))
+        actor_moved = not all(np.allclose(a, b) for a, b in zip(jax.tree.leaves(new.actor), jax.tree.leaves(state.actor)))
+        target_moved = not all(np.allclose(a, b) for a, b in
+                               zip(jax.tree.leaves(new.target_critic), jax.tree.leaves(state.target_critic)))
+        critic_moved = not all(np.allclose(a, b) for a, b in zip(jax.tree.leaves(new.critic), jax.tree.leaves(state.critic)))
+        changed.append((critic_moved, actor_moved, target_moved))
+        state = new
+    assert changed == [(True, False, False), (True, True, True), (True, False, False), (True, True, True)]
+
+
+def test_soft_update_arithmetic():
+    agent = TD3(NetworkConfig(), TD3Config(policy_delay=1, tau=0.25))
+    state = agent.init(jax.random.PRNGKey(0))
+    state = state.replace(target_critic=jax.tree.map(jnp.zeros_like, state.target_critic))
+    new, _ = agent.update(state, _transitions(jax.random.PRNGKey(1), 8), jax.random.PRNGKey(2))
+    for t, c in zip(jax.tree.leaves(new.target_critic), jax.tree.leaves(new.critic)):
+        np.testing.assert_allclose(np.asarray(t), 0.25 * np.asarray(c), rtol=1e-5, atol=1e-7)
+
+
+def test_critic_loss_falls_when_fitting_one_batch():
+    agent = TD3(NetworkConfig(), TD3Config(critic_lr=1e-3))
+    state = agent.init(jax.random.PRNGKey(0))
+    batch = _transitions(jax.random.PRNGKey(1), 64)
+    update = jax.jit(agent.update)
+    losses = []
+    for i in range(60):
+        state, m = update(state, batch, jax.random.PRNGKey(i))
+        losses.append(float(m["critic_loss"]))
+    assert losses[-1] < 0.5 * losses[0]
+
+
+def test_td3_config_rejects_bad_values():
+    with pytest.raises(ValueError, match="policy_delay=0"):
+        TD3Config(policy_delay=0)
+    with pytest.raises(ValueError, match="tau=2"):
+        TD3Config(tau=2)
