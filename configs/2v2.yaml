@@ -1,0 +1,5 @@
+# Stage 3: two learners against the selected frozen 1v1 team (needs the curriculum).
+stage: 2v2
+buffer_size: 2500000
+random_steps: 10000
+learning_starts: 10000

@@ -1,0 +1,219 @@
+"""TrainConfig: every option of a training run, and the `key=value` command-line parser.
+
+`stage=1v0` loads configs/1v0.yaml, `preset=smoke` then applies configs/smoke.yaml, and every
+other `key=value` token is cast to its field's type and applied last. Unknown keys and bad values
+raise ConfigError with one line naming the key or value and what is allowed.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import os
+import types
+import typing
+
+import yaml
+
+from mjx_soccer.env.config import EnvConfig
+
+CONFIG_DIR = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "configs")
+STAGES = {"1v0": (1, 0), "1v1": (1, 1), "2v2": (2, 2)}
+TRAINABLE_STAGES = ("1v0",)  # 1v1 and 2v2 need frozen opponents from the curriculum
+
+
+class ConfigError(ValueError):
+    """A bad command-line token or value (the CLI prints it on one line and exits with 2)."""
+
+
+@dataclasses.dataclass(frozen=True, kw_only=True)
+class TrainConfig:
+    """One training run. Hashable: it is a static argument of the compiled loop."""
+
+    stage: str = "1v0"
+    """Curriculum stage: 1v0 (trains here), 1v1, 2v2."""
+    seed: int = 0
+    """Base seed; seed s of num_seeds uses fold_in(PRNGKey(seed), s)."""
+    num_seeds: int = 1
+    """Independent seeds trained side by side in one compiled program."""
+    num_envs: int = 1024
+    """Parallel matches per seed; one iteration steps each once."""
+    total_steps: int = 8_000_000
+    """Environment steps per seed (the paper's 1v0 agents: about 8M)."""
+    batch_size: int = 4096
+    """Transitions per gradient update."""
+    updates_per_iter: int = 64
+    """Gradient updates per iteration; sample reuse = updates_per_iter * batch_size / num_envs."""
+    buffer_size: int = 2_000_000
+    """Replay capacity per player (the authors': 2e6 in 1v0)."""
+    random_steps: int = 50_000
+    """Uniform random actions for the first env steps of each seed (the authors': 50k in 1v0)."""
+    learning_starts: int = 10_000
+    """Env steps before the first update (the authors': 10k)."""
+    actor_lr: float = 1e-4
+    critic_lr: float = 1e-4
+    gamma: float = 0.99
+    tau: float = 0.005
+    policy_delay: int = 2
+    exploration_noise: float = 0.1
+    target_noise: float = 0.1
+    noise_clip: float = 0.5
+    head_sizes: tuple[int, ...] = (32, 64)
+    trunk_sizes: tuple[int, ...] = (256, 256)
+    es: bool = True
+    """Experience sharing with frozen opponents (stages with opponents)."""
+    control_timestep: float = 0.05
+    physics_timestep: float = 0.005
+    reward: str = "dense"
+    time_limit: float | None = None
+    iters_per_chunk: int = 50
+    """Iterations per compiled chunk: the loop leaves the device only between chunks."""
+    eval_episodes: int = 1000
+    """Deterministic evaluation episodes after each chunk that crosses eval_every."""
+    eval_every: int = 500_000
+    """Env steps between evaluations (per seed)."""
+    checkpoint_every: int = 1_000_000
+    """Env steps between checkpoints (per seed); the last chunk always checkpoints."""
+    snapshot_every: int = 10_000
+    """Env steps between agent snapshots for selection, in the last snapshot_fraction of training."""
+    snapshot_fraction: float = 0.2
+    keep_checkpoints: int = 2
+    run_dir: str = ""
+    """Where the run writes; empty: runs/<stage>-seed<seed>."""
+    preset: str = ""
+    """A configs/<name>.yaml applied after the stage's file (e.g. smoke)."""
+
+    def __post_init__(self):
+        def bad(name, allowed):
+            raise ConfigError(f"{name}={getattr(self, name)!r} is not allowed: {allowed}")
+
+        if self.stage not in STAGES:
+            bad("stage", f"one of {sorted(STAGES)}")
+        for name in ("num_seeds", "num_envs", "total_steps", "batch_size", "buffer_size", "iters_per_chunk",
+                     "eval_episodes", "eval_every", "checkpoint_every", "snapshot_every", "keep_checkpoints",
+                     "policy_delay"):
+            if getattr(self, name) < 1:
+                bad(name, "a positive integer")
+        for name in ("updates_per_iter", "random_steps", "learning_starts"):
+            if getattr(self, name) < 0:
+                bad(name, "a non-negative integer")
+        if self.batch_size > self.buffer_size:
+            bad("batch_size", f"at most buffer_size={self.buffer_size}")
+        if self.num_envs > self.buffer_size:
+            bad("num_envs", f"at most buffer_size={self.buffer_size}")
+        if self.total_steps < self.num_envs:
+            bad("total_steps", f"at least num_envs={self.num_envs}")
+        if not 0 < self.snapshot_fraction <= 1:
+            bad("snapshot_fraction", "in (0, 1]")
+        for name in ("actor_lr", "critic_lr", "exploration_noise", "target_noise", "noise_clip"):
+            v = getattr(self, name)
+            if not (math.isfinite(v) and v >= 0):
+                bad(name, "a non-negative number")
+        if not 0 < self.tau <= 1:
+            bad("tau", "in (0, 1]")
+        if not 0 <= self.gamma <= 1:
+            bad("gamma", "in [0, 1]")
+        if any(h < 1 for h in self.head_sizes + self.trunk_sizes) or not self.head_sizes or not self.trunk_sizes:
+            bad("head_sizes" if not all(h >= 1 for h in self.head_sizes) else "trunk_sizes", "positive layer sizes")
+        try:
+            self.env_config()
+        except ValueError as e:
+            raise ConfigError(str(e)) from None
+
+    # Derived.
+    @property
+    def teams(self) -> tuple[int, int]:
+        return STAGES[self.stage]
+
+    def env_config(self) -> EnvConfig:
+        home, away = self.teams
+        return EnvConfig(home=home, away=away, control_timestep=self.control_timestep,
+                         physics_timestep=self.physics_timestep, reward=self.reward, time_limit=self.time_limit)
+
+    @property
+    def num_iters(self) -> int:
+        return self.total_steps // self.num_envs
+
+    @property
+    def sample_reuse(self) -> float:
+        """Transitions used in updates per env step collected, per learner (the paper: 256)."""
+        return self.updates_per_iter * self.batch_size / self.num_envs
+
+    @property
+    def resolved_run_dir(self) -> str:
+        return self.run_dir or os.path.join("runs", f"{self.stage}-seed{self.seed}")
+
+
+_FIELDS = {f.name: f for f in dataclasses.fields(TrainConfig)}
+_HINTS = typing.get_type_hints(TrainConfig)
+
+
+def _cast(name: str, text: str):
+    hint = _HINTS[name]
+    optional = False
+    if isinstance(hint, types.UnionType) or typing.get_origin(hint) is typing.Union:
+        args = [a for a in typing.get_args(hint) if a is not type(None)]
+        optional, hint = True, args[0]
+    if optional and text.lower() in ("none", "null", ""):
+        return None
+    if hint is bool:
+        if text.lower() in ("true", "1", "yes"):
+            return True
+        if text.lower() in ("false", "0", "no"):
+            return False
+        raise ConfigError(f"{name}={text!r} is not allowed: true or false")
+    if hint is int:
+        try:
+            return int(text.replace("_", ""))
+        except ValueError:
+            raise ConfigError(f"{name}={text!r} is not allowed: an integer (write 500000, not 5e5)") from None
+    if hint is float:
+        try:
+            return float(text)
+        except ValueError:
+            raise ConfigError(f"{name}={text!r} is not allowed: a number") from None
+    if typing.get_origin(hint) is tuple:
+        try:
+            return tuple(int(x) for x in text.strip("()[] ").split(",") if x.strip())
+        except ValueError:
+            raise ConfigError(f"{name}={text!r} is not allowed: comma-separated integers like 256,256") from None
+    return text
+
+
+def _load_yaml(name: str) -> dict:
+    path = os.path.join(CONFIG_DIR, f"{name}.yaml")
+    if not os.path.exists(path):
+        choices = sorted(f[:-5] for f in os.listdir(CONFIG_DIR) if f.endswith(".yaml"))
+        raise ConfigError(f"preset {name!r} is not allowed: one of {choices}")
+    with open(path) as f:
+        values = yaml.safe_load(f) or {}
+    return {k: str(v) if not isinstance(v, (list, tuple)) else ",".join(map(str, v)) for k, v in values.items()}
+
+
+def parse_overrides(tokens: list[str]) -> TrainConfig:
+    """['stage=1v0', 'preset=smoke', 'seed=3', ...] -> TrainConfig."""
+    pairs = {}
+    for tok in tokens:
+        key, sep, value = tok.partition("=")
+        if not sep or not key:
+            raise ConfigError(f"argument {tok!r} is not allowed: write key=value (keys: {', '.join(_FIELDS)})")
+        if key not in _FIELDS:
+            raise ConfigError(f"unknown key {key!r}: allowed keys are {', '.join(_FIELDS)}")
+        pairs[key] = value
+    stage = pairs.get("stage", "1v0")
+    if stage not in STAGES:
+        raise ConfigError(f"stage={stage!r} is not allowed: one of {sorted(STAGES)}")
+    merged = dict(_load_yaml(stage))
+    if pairs.get("preset"):
+        merged.update(_load_yaml(pairs["preset"]))
+    merged.update(pairs)
+    values = {k: _cast(k, v) for k, v in merged.items()}
+    return TrainConfig(**values)
+
+
+def to_dict(cfg: TrainConfig) -> dict:
+    return {k: (list(v) if isinstance(v, tuple) else v) for k, v in dataclasses.asdict(cfg).items()}
+
+
+def from_dict(values: dict) -> TrainConfig:
+    return TrainConfig(**{k: tuple(v) if isinstance(v, list) else v for k, v in values.items() if k in _FIELDS})

@@ -1,0 +1,157 @@
+"""python -m mjx_soccer.train stage=1v0 [preset=smoke] [key=value ...]
+
+Trains one curriculum stage as one compiled loop and writes a run directory:
+
+    config.json          the resolved configuration
+    metrics.jsonl        one line per chunk: env steps, steps/s, losses, episodes, evaluation
+    checkpoints/<it>/    orbax checkpoints of the whole runner (atomic; the latest kept)
+    snapshots/<steps>.msgpack   actor snapshots for agent selection (last 20 % of training)
+    final_policy.msgpack the final actors of every seed
+
+Running the same command with the same run_dir resumes from the latest checkpoint.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+import time
+
+from mjx_soccer.config import TRAINABLE_STAGES, ConfigError, TrainConfig, from_dict, parse_overrides, to_dict
+
+
+def _bar(frac: float, width: int = 24) -> str:
+    n = int(round(frac * width))
+    return "#" * n + "." * (width - n)
+
+
+def _eta(seconds: float) -> str:
+    seconds = int(max(seconds, 0))
+    return f"{seconds // 3600}h{seconds % 3600 // 60:02d}m" if seconds >= 3600 else f"{seconds // 60}m{seconds % 60:02d}s"
+
+
+def run(cfg: TrainConfig, *, max_chunks: int | None = None, log=print) -> dict:
+    """Trains (or resumes) cfg's run. max_chunks stops early (tests: a run cut after a chunk).
+
+    Returns a summary with the final evaluation.
+    """
+    import jax
+    import numpy as np
+
+    from mjx_soccer import checkpoint
+    from mjx_soccer.training.loop import Trainer
+
+    run_dir = cfg.resolved_run_dir
+    os.makedirs(run_dir, exist_ok=True)
+    config_path = os.path.join(run_dir, "config.json")
+    if os.path.exists(config_path):
+        with open(config_path) as f:
+            old = from_dict(json.load(f))
+        changed = [k for k, v in to_dict(cfg).items() if to_dict(old).get(k) != v and k != "preset"]
+        if changed:
+            raise ConfigError(f"run_dir={run_dir!r} holds a run with other settings ({', '.join(changed)}): "
+                              f"use the same settings to resume or another run_dir")
+    checkpoint.write_json(config_path, to_dict(cfg))
+
+    trainer = Trainer(cfg)
+    runner = trainer.init(jax.random.PRNGKey(cfg.seed))
+    mngr = checkpoint.manager(os.path.join(run_dir, "checkpoints"), cfg.keep_checkpoints)
+    metrics_path = os.path.join(run_dir, "metrics.jsonl")
+    if mngr.latest_step() is not None:
+        step, runner = checkpoint.restore(mngr, runner)
+        log(f"resuming {run_dir} from iteration {step} ({step * cfg.num_envs:,} env steps)")
+        _truncate_metrics(metrics_path, step * cfg.num_envs)
+    elif os.path.exists(metrics_path):
+        os.remove(metrics_path)
+
+    eval_key = jax.random.PRNGKey(cfg.seed + 1_000_003)
+    total_iters = cfg.num_iters
+    # Chunks are iters_per_chunk long, and snapshot_every long in the last snapshot_fraction of
+    # training, so that snapshots land every snapshot_every env steps (two compiled lengths).
+    snap_from = int(total_iters * (1.0 - cfg.snapshot_fraction))
+    snap_iters = max(1, cfg.snapshot_every // cfg.num_envs)
+    eval_iters = max(1, cfg.eval_every // cfg.num_envs)
+    ckpt_iters = max(1, cfg.checkpoint_every // cfg.num_envs)
+    it = int(runner.iteration)
+    last_eval = None
+    t_start, chunks = time.time(), 0
+    while it < total_iters and (max_chunks is None or chunks < max_chunks):
+        if it < snap_from:
+            n = min(cfg.iters_per_chunk, snap_from - it)
+        else:
+            n = min(snap_iters, total_iters - it)
+        t0 = time.time()
+        runner, m = trainer.train_chunk(runner, None, n)
+        m = {k: float(v) for k, v in jax.device_get(m).items()}
+        prev, it = it, it + n
+        chunks += 1
+        wall = time.time() - t0
+        env_steps = it * cfg.num_envs
+        row = {"env_steps": env_steps, "iteration": it, "wall_s": round(wall, 3),
+               "env_steps_per_s": n * cfg.num_envs * cfg.num_seeds / wall, **m}
+        final = it >= total_iters
+        if it // eval_iters > prev // eval_iters or final:
+            ev = trainer.evaluate(runner.learners.actor, jax.random.fold_in(eval_key, it), cfg.eval_episodes)
+            ev = {k: np.asarray(v).tolist() for k, v in jax.device_get(ev).items()}
+            row.update({f"eval/{k}": v for k, v in ev.items()})
+            last_eval = ev
+        with open(metrics_path, "a") as f:
+            f.write(json.dumps(row) + "\n")
+        if it > snap_from:
+            checkpoint.save_params(os.path.join(run_dir, "snapshots", f"{env_steps:012d}.msgpack"),
+                                   runner.learners.actor, _meta(cfg, trainer, env_steps))
+        if it // ckpt_iters > prev // ckpt_iters or final:
+            checkpoint.save(mngr, it, runner)
+        succ = "" if last_eval is None else f" | success {np.mean(last_eval['success_rate']):.2f}"
+        rate = row["env_steps_per_s"]
+        log(f"[{cfg.stage} {_bar(it / total_iters)}] {env_steps:,}/{total_iters * cfg.num_envs:,} steps | "
+            f"{rate:,.0f} steps/s{succ} | ETA {_eta((total_iters - it) * cfg.num_envs * cfg.num_seeds / rate)}")
+    if it >= total_iters:
+        checkpoint.save_params(os.path.join(run_dir, "final_policy.msgpack"), runner.learners.actor,
+                               _meta(cfg, trainer, it * cfg.num_envs))
+    mngr.close()
+    return {"run_dir": run_dir, "iteration": it, "env_steps": it * cfg.num_envs, "eval": last_eval,
+            "wall_s": time.time() - t_start, "finished": it >= total_iters}
+
+
+def _meta(cfg: TrainConfig, trainer, env_steps: int) -> dict:
+    net = trainer.net
+    return {"stage": cfg.stage, "env_steps": env_steps, "num_seeds": cfg.num_seeds, "seed": cfg.seed,
+            "num_learners": trainer.num_learners, "head_sizes": list(net.head_sizes),
+            "trunk_sizes": list(net.trunk_sizes), "n_opponents": net.n_opponents, "n_teammates": net.n_teammates,
+            "pool_opponents": net.pool_opponents, "control_timestep": cfg.control_timestep}
+
+
+def _truncate_metrics(path: str, upto_env_steps: int) -> None:
+    """Drops metric rows written after the checkpoint a resumed run restarts from."""
+    if not os.path.exists(path):
+        return
+    with open(path) as f:
+        rows = [line for line in f if line.strip() and json.loads(line)["env_steps"] <= upto_env_steps]
+    from mjx_soccer.checkpoint import write_atomic
+    write_atomic(path, "".join(rows).encode())
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    if any(a in ("-h", "--help") for a in argv):
+        print(__doc__)
+        return 0
+    try:
+        cfg = parse_overrides(argv)
+        if cfg.stage not in TRAINABLE_STAGES:
+            raise ConfigError(f"stage={cfg.stage!r} is not allowed yet: this version trains {TRAINABLE_STAGES} "
+                              f"(1v1 and 2v2 need a frozen opponent from the curriculum)")
+        from mjx_soccer.runtime import configure_cpu_threads
+        configure_cpu_threads()
+        summary = run(cfg)
+    except ConfigError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    print(json.dumps({k: v for k, v in summary.items()}, default=str))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

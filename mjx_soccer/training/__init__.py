@@ -1,0 +1,1 @@
+"""Training: the compiled loop (loop.py), checkpoints and run-directory I/O."""

@@ -1,0 +1,119 @@
+"""The training command: the smoke run's artefacts, bad overrides, resume, and the compiled loop."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import jax
+import numpy as np
+import pytest
+
+from mjx_soccer import checkpoint, train
+from mjx_soccer.config import parse_overrides
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+@pytest.fixture(scope="module")
+def smoke_run(tmp_path_factory):
+    run_dir = str(tmp_path_factory.mktemp("smoke"))
+    lines = []
+    code = train.main(["stage=1v0", "preset=smoke", f"run_dir={run_dir}"])
+    return run_dir, code, lines
+
+
+def test_smoke_run_writes_every_artefact(smoke_run):
+    run_dir, code, _ = smoke_run
+    assert code == 0
+    files = set(os.listdir(run_dir))
+    assert {"config.json", "metrics.jsonl", "checkpoints", "snapshots", "final_policy.msgpack"} <= files
+    with open(os.path.join(run_dir, "config.json")) as f:
+        cfg = json.load(f)
+    assert cfg["num_envs"] == 8 and cfg["stage"] == "1v0" and cfg["run_dir"] == run_dir
+    rows = [json.loads(line) for line in open(os.path.join(run_dir, "metrics.jsonl"))]
+    assert [r["env_steps"] for r in rows] == sorted({r["env_steps"] for r in rows}) and rows[-1]["env_steps"] == 800
+    assert "eval/success_rate" in rows[-1] and all(np.isfinite(r["critic_loss"]) for r in rows)
+    assert rows[-1]["critic_loss"] > 0  # updates ran
+    # Snapshots every 80 env steps in the last 20 % of 800 steps: at 720 and 800.
+    assert sorted(os.listdir(os.path.join(run_dir, "snapshots"))) == ["000000000720.msgpack", "000000000800.msgpack"]
+    params, meta = checkpoint.load_params(os.path.join(run_dir, "final_policy.msgpack"))
+    assert meta["stage"] == "1v0" and meta["env_steps"] == 800
+    assert jax.tree.leaves(params)[0].shape[:2] == (1, 1)  # [seeds, learners, ...]
+    assert sorted(os.listdir(os.path.join(run_dir, "checkpoints"))) == ["100", "80"]
+
+
+@pytest.mark.parametrize("args,needle", [
+    (["colour=red"], "unknown key 'colour'"),
+    (["num_envs=5e5"], "num_envs='5e5'"),
+    (["stage=1v1"], "stage='1v1' is not allowed yet"),
+    (["stage=3v3"], "stage='3v3'"),
+    (["preset=huge"], "preset 'huge'"),
+    (["control_timestep=0.033"], "control_timestep=0.033"),
+    (["es"], "argument 'es'"),
+])
+def test_bad_overrides_exit_2_with_one_line(args, needle, capsys):
+    assert train.main(args) == 2
+    err = capsys.readouterr().err.strip()
+    assert needle in err and "\n" not in err and "Traceback" not in err
+
+
+def test_changed_settings_refuse_to_resume(smoke_run, capsys):
+    run_dir, _, _ = smoke_run
+    assert train.main(["stage=1v0", "preset=smoke", f"run_dir={run_dir}", "gamma=0.9"]) == 2
+    assert "gamma" in capsys.readouterr().err
+
+
+def _final_params(run_dir):
+    return checkpoint.load_params(os.path.join(run_dir, "final_policy.msgpack"))[0]
+
+
+def test_resume_gives_the_uninterrupted_result(smoke_run, tmp_path):
+    full_dir, _, _ = smoke_run
+    cfg = parse_overrides(["stage=1v0", "preset=smoke", f"run_dir={tmp_path}"])
+    first = train.run(cfg, max_chunks=2, log=lambda *_: None)  # stops after iteration 40 (a checkpoint)
+    assert not first["finished"] and first["iteration"] == 40
+    resumed = []
+    second = train.run(cfg, log=resumed.append)
+    assert second["finished"] and resumed[0].startswith("resuming") and "iteration 40" in resumed[0]
+    for a, b in zip(jax.tree.leaves(_final_params(full_dir)), jax.tree.leaves(_final_params(str(tmp_path)))):
+        np.testing.assert_allclose(a, b, rtol=1e-5, atol=1e-6)
+    rows = [json.loads(line)["env_steps"] for line in open(tmp_path / "metrics.jsonl")]
+    assert rows == sorted(set(rows)) and rows[-1] == 800
+
+
+@pytest.mark.slow
+def test_killed_run_resumes_from_its_last_checkpoint(tmp_path):
+    cmd = [sys.executable, "-m", "mjx_soccer.train", "stage=1v0", "preset=smoke", f"run_dir={tmp_path}"]
+    env = dict(os.environ, JAX_PLATFORMS="cpu", PYTHONPATH=ROOT)
+    proc = subprocess.Popen(cmd, cwd=ROOT, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    ckpt = tmp_path / "checkpoints" / "40"
+    deadline = time.time() + 600
+    while not ckpt.exists() and proc.poll() is None and time.time() < deadline:
+        time.sleep(0.5)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    assert ckpt.exists()
+    log = []
+    summary = train.run(parse_overrides(["stage=1v0", "preset=smoke", f"run_dir={tmp_path}"]), log=log.append)
+    assert log[0].startswith("resuming") and summary["finished"]
+    assert (tmp_path / "final_policy.msgpack").exists()
+
+
+def test_scan_matches_a_python_loop_of_iterations():
+    """train_chunk's lax.scan over 2 iterations equals calling the real iteration twice."""
+    from mjx_soccer.training.loop import Trainer
+
+    cfg = parse_overrides(["stage=1v0", "preset=smoke", "random_steps=8", "learning_starts=8"])
+    trainer = Trainer(cfg)
+    step = jax.jit(trainer.iteration)
+    a = trainer.init(jax.random.PRNGKey(5))
+    for _ in range(2):
+        a, _ = step(a)
+    b, _ = trainer.train_chunk(trainer.init(jax.random.PRNGKey(5)), None, 2)
+    assert int(a.iteration) == int(b.iteration) == 2
+    for x, y in zip(jax.tree.leaves(a.learners), jax.tree.leaves(b.learners)):
+        np.testing.assert_allclose(np.asarray(x), np.asarray(y), rtol=1e-5, atol=1e-6)
+    np.testing.assert_array_equal(np.asarray(a.buffers.size), np.asarray(b.buffers.size))
