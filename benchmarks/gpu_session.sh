@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# One device call of the lab notebook: `bash benchmarks/gpu_session.sh env|train|trainbench`.
+# Installs the carried mujoco wheels, then writes every log under $OUT as it goes.
+set -uo pipefail
+python3 -m pip install -q --no-index --no-deps --no-compile --no-cache-dir --target /tmp/site .whl/*.whl || exit 1
+export PYTHONPATH=/tmp/site:$PWD PYTHONUNBUFFERED=1
+nvidia-smi --query-gpu=name,memory.total --format=csv,noheader | tee "$OUT/gpu.txt"
+B="python3 benchmarks/env_sps.py --steps 40 --repeats 2 --dm-control-steps 0 --json $OUT/env.jsonl"
+case "$1" in
+  env)
+    $B --scenarios 2v2,1v1,1v0 --batch-sizes 4096,16384,65536 2>&1 | grep -v warp | tee "$OUT/env_default.log"
+    python3 benchmarks/env_profile.py --scenario 2v2 --batch 16384 2>&1 | grep -v warp | tee "$OUT/profile.log"
+    $B --scenarios 2v2,1v1 --batch-sizes 65536 --physics-timestep 0.00625 2>&1 | grep -v warp | tee "$OUT/env_dt00625.log"
+    $B --scenarios 2v2 --batch-sizes 65536 --cone pyramidal 2>&1 | grep -v warp | tee "$OUT/env_pyramidal.log"
+    $B --scenarios 2v2 --batch-sizes 65536 --set implicit_damping=true 2>&1 | grep -v warp | tee "$OUT/env_implicit.log"
+    ;;
+  train)
+    shift
+    timeout 540 python3 -m mjx_soccer.train stage=1v0 run_dir=/tmp/run "$@" 2>&1 | grep -v warp | tee "$OUT/train.log"
+    cp /tmp/run/metrics.jsonl /tmp/run/config.json "$OUT/" 2>/dev/null
+    cp /tmp/run/final_policy.msgpack "$OUT/" 2>/dev/null
+    ;;
+  trainbench)
+    python3 benchmarks/train_sps.py 2>&1 | grep -v warp | tee "$OUT/train_sps.log"
+    ;;
+esac

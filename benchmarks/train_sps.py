@@ -1,0 +1,83 @@
+"""Training throughput: env steps/s and gradient updates/s of the compiled loop, next to env-only.
+
+    python benchmarks/train_sps.py                       # GPU defaults (configs/1v0.yaml sizes)
+    python benchmarks/train_sps.py --stages 1v0 --num-envs 8 --batch-size 64 --updates 2 --iters 4
+
+For each stage shape it times train_chunk (learners explore, every player's transition is
+stored, updates_per_iter TD3 updates per learner) after warm-up and learning_starts, and the
+environment alone at the same number of matches (env_sps's rollout), both in this run. In the
+1v1 and 2v2 shapes the away players are frozen actors of the learners' architecture (random
+weights): the cost of acting for an opponent does not depend on its weights.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import sys
+import time
+
+import jax
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+from mjx_soccer.runtime import configure_cpu_threads  # noqa: E402
+
+configure_cpu_threads()
+from benchmarks.env_sps import bench_mjx  # noqa: E402
+from mjx_soccer.config import parse_overrides  # noqa: E402
+from mjx_soccer.training.loop import Trainer  # noqa: E402
+
+
+def bench_stage(stage, args) -> dict:
+    cfg = parse_overrides([f"stage={stage}", f"num_envs={args.num_envs}", f"batch_size={args.batch_size}",
+                           f"updates_per_iter={args.updates}", f"buffer_size={args.buffer_size}",
+                           "random_steps=0", "learning_starts=0", f"total_steps={args.num_envs * 1000}"])
+    trainer = Trainer(cfg)
+    runner = trainer.init(jax.random.PRNGKey(0))
+    opponents = None
+    if trainer.num_opponents:
+        opponents = jax.vmap(trainer.agent.init)(jax.random.split(jax.random.PRNGKey(1), trainer.num_opponents)).actor
+    t0 = time.perf_counter()
+    runner, _ = trainer.train_chunk(runner, opponents, args.iters)
+    jax.block_until_ready(runner)
+    compile_s = time.perf_counter() - t0
+    times = []
+    for _ in range(args.repeats):
+        t0 = time.perf_counter()
+        runner, m = trainer.train_chunk(runner, opponents, args.iters)
+        jax.block_until_ready(runner)
+        times.append(time.perf_counter() - t0)
+    dt = statistics.median(times)
+    env_only = bench_mjx(stage, args.num_envs, args.iters, args.repeats, {})
+    steps = args.iters * cfg.num_envs * cfg.num_seeds
+    return dict(stage=stage, num_envs=cfg.num_envs, batch=cfg.batch_size, updates_per_iter=cfg.updates_per_iter,
+                reuse=cfg.sample_reuse, compile_s=compile_s, env_sps=steps / dt,
+                updates_per_s=args.iters * cfg.updates_per_iter * trainer.num_learners * cfg.num_seeds / dt,
+                env_only_sps=env_only["match_sps"], learning_cost=env_only["match_sps"] / (steps / dt))
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--stages", default="1v0,1v1,2v2")
+    p.add_argument("--num-envs", type=int, default=1024)
+    p.add_argument("--batch-size", type=int, default=4096)
+    p.add_argument("--updates", type=int, default=64, help="updates per iteration per learner")
+    p.add_argument("--buffer-size", type=int, default=1_000_000)
+    p.add_argument("--iters", type=int, default=20, help="iterations per timed chunk")
+    p.add_argument("--repeats", type=int, default=3)
+    args = p.parse_args(argv)
+    dev = jax.devices()[0]
+    print(f"# device: {dev.device_kind} ({dev.platform}), jax {jax.__version__}")
+    rows = [bench_stage(s, args) for s in args.stages.split(",") if s]
+    print(f"\n{'stage':>5} {'envs':>6} {'batch':>6} {'upd/it':>6} {'reuse':>6} {'compile s':>9} "
+          f"{'env steps/s':>12} {'updates/s':>10} {'env-only/s':>12} {'env-only / training':>19}")
+    for r in rows:
+        print(f"{r['stage']:>5} {r['num_envs']:>6} {r['batch']:>6} {r['updates_per_iter']:>6} {r['reuse']:>6.0f} "
+              f"{r['compile_s']:>9.1f} {r['env_sps']:>12,.0f} {r['updates_per_s']:>10,.0f} "
+              f"{r['env_only_sps']:>12,.0f} {r['learning_cost']:>19.1f}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
