@@ -9,3 +9,5 @@ updates_per_iter: 64
 buffer_size: 2000000
 random_steps: 50000
 learning_starts: 10000
+eval_every: 2000000
+checkpoint_every: 2000000
