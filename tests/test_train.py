@@ -117,3 +117,19 @@ def test_scan_matches_a_python_loop_of_iterations():
     for x, y in zip(jax.tree.leaves(a.learners), jax.tree.leaves(b.learners)):
         np.testing.assert_allclose(np.asarray(x), np.asarray(y), rtol=1e-5, atol=1e-6)
     np.testing.assert_array_equal(np.asarray(a.buffers.size), np.asarray(b.buffers.size))
+
+
+def test_seeds_train_side_by_side_independently():
+    from mjx_soccer.training.loop import Trainer
+
+    cfg = parse_overrides(["stage=1v0", "preset=smoke", "num_seeds=2", "random_steps=0", "learning_starts=0"])
+    trainer = Trainer(cfg)
+    r = trainer.init(jax.random.PRNGKey(0))
+    leaves = jax.tree.leaves(r.learners.actor)
+    assert all(x.shape[:2] == (2, 1) for x in leaves)
+    assert any(not np.allclose(x[0], x[1]) for x in leaves)  # per-seed initialisation
+    assert not np.allclose(np.asarray(r.env.data.qpos[0]), np.asarray(r.env.data.qpos[1]))  # per-seed kick-offs
+    r, m = trainer.train_chunk(r, None, 3)
+    assert list(np.asarray(r.buffers.size[:, 0])) == [24, 24]
+    obs = np.asarray(r.buffers.data.obs[:, 0, :24])
+    assert not np.allclose(obs[0], obs[1]) and np.isfinite(float(m["critic_loss"]))
