@@ -8,13 +8,13 @@ raise ConfigError with one line naming the key or value and what is allowed.
 from __future__ import annotations
 
 import dataclasses
-import math
 import os
 import types
 import typing
 
 import yaml
 
+from mjx_soccer.agents.td3 import TD3Config
 from mjx_soccer.env.config import EnvConfig
 
 CONFIG_DIR = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "configs")
@@ -50,14 +50,16 @@ class TrainConfig:
     """Uniform random actions for the first env steps of each seed (the authors': 50k in 1v0)."""
     learning_starts: int = 10_000
     """Env steps before the first update (the authors': 10k)."""
-    actor_lr: float = 1e-4
-    critic_lr: float = 1e-4
-    gamma: float = 0.99
-    tau: float = 0.005
-    policy_delay: int = 2
-    exploration_noise: float = 0.1
-    target_noise: float = 0.1
-    noise_clip: float = 0.5
+    # TD3 (defaults and checks from TD3Config: the authors' values).
+    actor_lr: float = TD3Config.actor_lr
+    critic_lr: float = TD3Config.critic_lr
+    gamma: float = TD3Config.gamma
+    tau: float = TD3Config.tau
+    """Soft target update rate, applied on policy-update steps."""
+    policy_delay: int = TD3Config.policy_delay
+    exploration_noise: float = TD3Config.exploration_noise
+    target_noise: float = TD3Config.target_noise
+    noise_clip: float = TD3Config.noise_clip
     head_sizes: tuple[int, ...] = (32, 64)
     trunk_sizes: tuple[int, ...] = (256, 256)
     es: bool = True
@@ -90,8 +92,7 @@ class TrainConfig:
         if self.stage not in STAGES:
             bad("stage", f"one of {sorted(STAGES)}")
         for name in ("num_seeds", "num_envs", "total_steps", "batch_size", "buffer_size", "iters_per_chunk",
-                     "eval_episodes", "eval_every", "checkpoint_every", "snapshot_every", "keep_checkpoints",
-                     "policy_delay"):
+                     "eval_episodes", "eval_every", "checkpoint_every", "snapshot_every", "keep_checkpoints"):
             if getattr(self, name) < 1:
                 bad(name, "a positive integer")
         for name in ("updates_per_iter", "random_steps", "learning_starts"):
@@ -105,18 +106,11 @@ class TrainConfig:
             bad("total_steps", f"at least num_envs={self.num_envs}")
         if not 0 < self.snapshot_fraction <= 1:
             bad("snapshot_fraction", "in (0, 1]")
-        for name in ("actor_lr", "critic_lr", "exploration_noise", "target_noise", "noise_clip"):
-            v = getattr(self, name)
-            if not (math.isfinite(v) and v >= 0):
-                bad(name, "a non-negative number")
-        if not 0 < self.tau <= 1:
-            bad("tau", "in (0, 1]")
-        if not 0 <= self.gamma <= 1:
-            bad("gamma", "in [0, 1]")
         if any(h < 1 for h in self.head_sizes + self.trunk_sizes) or not self.head_sizes or not self.trunk_sizes:
             bad("head_sizes" if not all(h >= 1 for h in self.head_sizes) else "trunk_sizes", "positive layer sizes")
         try:
             self.env_config()
+            self.td3_config()
         except ValueError as e:
             raise ConfigError(str(e)) from None
 
@@ -129,6 +123,11 @@ class TrainConfig:
         home, away = self.teams
         return EnvConfig(home=home, away=away, control_timestep=self.control_timestep,
                          physics_timestep=self.physics_timestep, reward=self.reward, time_limit=self.time_limit)
+
+    def td3_config(self) -> TD3Config:
+        return TD3Config(actor_lr=self.actor_lr, critic_lr=self.critic_lr, gamma=self.gamma, tau=self.tau,
+                         policy_delay=self.policy_delay, exploration_noise=self.exploration_noise,
+                         target_noise=self.target_noise, noise_clip=self.noise_clip)
 
     @property
     def num_iters(self) -> int:

@@ -8,6 +8,7 @@ terminal: the target bootstraps unless the transition `terminated`.
 from __future__ import annotations
 
 import dataclasses
+import math
 from typing import Any, NamedTuple
 
 import jax
@@ -35,6 +36,10 @@ class TD3Config:
             raise ValueError(f"tau={self.tau} is not allowed: in (0, 1]")
         if not 0.0 <= self.gamma <= 1.0:
             raise ValueError(f"gamma={self.gamma} is not allowed: in [0, 1]")
+        for name in ("actor_lr", "critic_lr", "exploration_noise", "target_noise", "noise_clip"):
+            v = getattr(self, name)
+            if not (math.isfinite(v) and v >= 0):
+                raise ValueError(f"{name}={v} is not allowed: a non-negative number")
 
 
 class Transition(NamedTuple):

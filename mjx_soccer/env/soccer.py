@@ -73,8 +73,6 @@ class SoccerEnv:
         self.layout = arena.make_layout(cfg, self.mj_model)
         self.mjx_model = mjx.put_model(self.mj_model, impl=cfg.impl)
         self._data0 = mjx.make_data(self.mj_model, impl=cfg.impl)
-        layout = self.layout
-        self._ball_walker_geom = np.where(layout.geom_player >= 0, layout.geom_player, -1)
 
     # Sizes.
     @property
@@ -230,7 +228,7 @@ class SoccerEnv:
         lay = self.layout
         with_ball = (geom[:, 0] == lay.ball_geom) | (geom[:, 1] == lay.ball_geom)
         other = jnp.where(geom[:, 0] == lay.ball_geom, geom[:, 1], geom[:, 0])
-        owner = jnp.asarray(self._ball_walker_geom)[other]
+        owner = jnp.asarray(lay.geom_player)[other]
         active = with_ball & (contact.dist < 0) & (owner >= 0)
         players = jnp.arange(self.num_players)
         return jnp.any(active[None, :] & (owner[None, :] == players[:, None]), axis=1)
@@ -327,8 +325,7 @@ class SoccerEnv:
     def _auto_reset(self, s: EnvState, key: jax.Array) -> EnvState:
         """Replaces a finished match by a fresh kick-off; reward, flags, next_obs and metrics stay."""
         done = s.terminated | s.truncated
-        k_new, k_state = jax.random.split(key)
-        pitch, qpos = self._kickoff(k_new)
+        pitch, qpos = self._kickoff(key)
         nv = self.mj_model.nv
         data = s.data.replace(
             qpos=jnp.where(done, qpos, s.data.qpos),
@@ -336,7 +333,7 @@ class SoccerEnv:
             qacc=jnp.where(done, jnp.zeros(nv), s.data.qacc),
             qacc_warmstart=jnp.where(done, jnp.zeros(nv), s.data.qacc_warmstart),
             time=jnp.where(done, 0.0, s.data.time))
-        fresh = self._fresh_state(data, pitch, k_state, s.nonfinite_resets)
+        fresh = self._fresh_state(data, pitch, s.key, s.nonfinite_resets)
         keep = ("data", "next_obs", "reward", "terminated", "truncated", "nonfinite_resets", "key", "metrics")
         merged = {}
         for f in dataclasses.fields(EnvState):

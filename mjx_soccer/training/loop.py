@@ -15,7 +15,7 @@ import jax.numpy as jnp
 
 from mjx_soccer.agents import replay
 from mjx_soccer.agents.networks import NetworkConfig
-from mjx_soccer.agents.td3 import TD3, TD3Config, TD3State, Transition
+from mjx_soccer.agents.td3 import TD3, TD3State, Transition
 from mjx_soccer.config import TrainConfig
 from mjx_soccer.env import EnvState, SoccerEnv
 
@@ -45,10 +45,7 @@ class Trainer:
         self.num_learners, self.num_opponents = home, away
         self.net = NetworkConfig(head_sizes=cfg.head_sizes, trunk_sizes=cfg.trunk_sizes, n_opponents=away,
                                  n_teammates=home - 1, pool_opponents=away > 1)
-        self.agent = TD3(self.net, TD3Config(actor_lr=cfg.actor_lr, critic_lr=cfg.critic_lr, gamma=cfg.gamma,
-                                             tau=cfg.tau, policy_delay=cfg.policy_delay,
-                                             exploration_noise=cfg.exploration_noise,
-                                             target_noise=cfg.target_noise, noise_clip=cfg.noise_clip))
+        self.agent = TD3(self.net, cfg.td3_config())
         self.train_chunk = jax.jit(self._train_chunk, static_argnums=2, donate_argnums=0)
         self.evaluate = jax.jit(self._evaluate, static_argnums=2)
 
