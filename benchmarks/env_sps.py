@@ -83,11 +83,10 @@ def bench_mjx(scenario: str, batch: int, steps: int, repeats: int, env_options: 
 
 def bench_dm_control(scenario: str, steps: int, control_timestep: float) -> dict | None:
     try:
-        from dm_control.locomotion import soccer  # noqa: F401
-    except Exception:  # dm-control is a dev extra
+        from dm_control import composer
+        from dm_control.locomotion import soccer
+    except ImportError:  # dm-control is a dev extra
         return None
-    from dm_control import composer
-    from dm_control.locomotion import soccer
     home, away = SCENARIOS[scenario]
     if away == 0:
         players = [soccer.Player(soccer.Team.HOME, soccer.BoxHead(name="home0", walker_id=0,

@@ -20,13 +20,11 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 @pytest.fixture(scope="module")
 def smoke_run(tmp_path_factory):
     run_dir = str(tmp_path_factory.mktemp("smoke"))
-    lines = []
-    code = train.main(["stage=1v0", "preset=smoke", f"run_dir={run_dir}"])
-    return run_dir, code, lines
+    return run_dir, train.main(["stage=1v0", "preset=smoke", f"run_dir={run_dir}"])
 
 
 def test_smoke_run_writes_every_artefact(smoke_run):
-    run_dir, code, _ = smoke_run
+    run_dir, code = smoke_run
     assert code == 0
     files = set(os.listdir(run_dir))
     assert {"config.json", "metrics.jsonl", "checkpoints", "snapshots", "final_policy.msgpack"} <= files
@@ -61,7 +59,7 @@ def test_bad_overrides_exit_2_with_one_line(args, needle, capsys):
 
 
 def test_changed_settings_refuse_to_resume(smoke_run, capsys):
-    run_dir, _, _ = smoke_run
+    run_dir, _ = smoke_run
     assert train.main(["stage=1v0", "preset=smoke", f"run_dir={run_dir}", "gamma=0.9"]) == 2
     assert "gamma" in capsys.readouterr().err
 
@@ -71,7 +69,7 @@ def _final_params(run_dir):
 
 
 def test_resume_gives_the_uninterrupted_result(smoke_run, tmp_path):
-    full_dir, _, _ = smoke_run
+    full_dir, _ = smoke_run
     cfg = parse_overrides(["stage=1v0", "preset=smoke", f"run_dir={tmp_path}"])
     first = train.run(cfg, max_chunks=2, log=lambda *_: None)  # stops after iteration 40 (a checkpoint)
     assert not first["finished"] and first["iteration"] == 40
