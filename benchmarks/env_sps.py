@@ -169,20 +169,12 @@ def main(argv=None) -> int:
 def _parse_option(name: str, value: str):
     import dataclasses
 
+    from mjx_soccer.config import cast_field
     from mjx_soccer.env import EnvConfig
-    fields = {f.name: f for f in dataclasses.fields(EnvConfig)}
+    fields = {f.name for f in dataclasses.fields(EnvConfig)}
     if name not in fields:
         raise ValueError(f"env option {name!r} is not allowed: one of {sorted(fields)}")
-    default = getattr(EnvConfig(), name)
-    if isinstance(default, bool):
-        if value.lower() not in ("true", "false"):
-            raise ValueError(f"{name}={value!r} is not allowed: true or false")
-        return value.lower() == "true"
-    if isinstance(default, int):
-        return int(value)
-    if isinstance(default, float):
-        return float(value)
-    return value
+    return cast_field(EnvConfig, name, value)
 
 
 def _fmt(x):

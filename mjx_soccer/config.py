@@ -144,11 +144,11 @@ class TrainConfig:
 
 
 _FIELDS = {f.name: f for f in dataclasses.fields(TrainConfig)}
-_HINTS = typing.get_type_hints(TrainConfig)
 
 
-def _cast(name: str, text: str):
-    hint = _HINTS[name]
+def cast_field(cls, name: str, text: str):
+    """Casts a command-line string to the type of dataclass cls's field `name` (ConfigError if bad)."""
+    hint = typing.get_type_hints(cls)[name]
     optional = False
     if isinstance(hint, types.UnionType) or typing.get_origin(hint) is typing.Union:
         args = [a for a in typing.get_args(hint) if a is not type(None)]
@@ -206,7 +206,7 @@ def parse_overrides(tokens: list[str]) -> TrainConfig:
     if pairs.get("preset"):
         merged.update(_load_yaml(pairs["preset"]))
     merged.update(pairs)
-    values = {k: _cast(k, v) for k, v in merged.items()}
+    values = {k: cast_field(TrainConfig, k, v) for k, v in merged.items()}
     return TrainConfig(**values)
 
 
