@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# One device call of the lab notebook: `bash benchmarks/gpu_session.sh env|train|trainbench`.
-# Installs the carried mujoco wheels, then writes every log under $OUT as it goes.
+# One device call of the lab notebook: `[T=seconds] bash benchmarks/gpu_session.sh env|train|trainbench [args]`.
+# Installs the carried mujoco wheels, then writes (appends) every log under $OUT as it goes;
+# T bounds the train and trainbench steps so that several fit in one device call.
 set -uo pipefail
 python3 -m pip install -q --no-index --no-deps --no-compile --no-cache-dir --target /tmp/site .whl/*.whl || exit 1
 export PYTHONPATH=/tmp/site:$PWD PYTHONUNBUFFERED=1
@@ -16,11 +17,12 @@ case "$1" in
     ;;
   train)
     shift
-    timeout 540 python3 -m mjx_soccer.train stage=1v0 run_dir=/tmp/run "$@" 2>&1 | grep -v warp | tee "$OUT/train.log"
+    timeout "${T:-540}" python3 -m mjx_soccer.train stage=1v0 run_dir=/tmp/run "$@" 2>&1 | grep -v warp | tee -a "$OUT/train.log"
     cp /tmp/run/metrics.jsonl /tmp/run/config.json "$OUT/" 2>/dev/null
     cp /tmp/run/final_policy.msgpack "$OUT/" 2>/dev/null
     ;;
   trainbench)
-    python3 benchmarks/train_sps.py 2>&1 | grep -v warp | tee "$OUT/train_sps.log"
+    shift
+    timeout "${T:-540}" python3 benchmarks/train_sps.py "$@" 2>&1 | grep -v warp | tee -a "$OUT/train_sps.log"
     ;;
 esac

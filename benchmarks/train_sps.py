@@ -69,13 +69,13 @@ def main(argv=None) -> int:
     args = p.parse_args(argv)
     dev = jax.devices()[0]
     print(f"# device: {dev.device_kind} ({dev.platform}), jax {jax.__version__}")
-    rows = [bench_stage(s, args) for s in args.stages.split(",") if s]
     print(f"\n{'stage':>5} {'envs':>6} {'batch':>6} {'upd/it':>6} {'reuse':>6} {'compile s':>9} "
           f"{'env steps/s':>12} {'updates/s':>10} {'env-only/s':>12} {'env-only / training':>19}")
-    for r in rows:
+    for stage in [s for s in args.stages.split(",") if s]:  # each row printed as soon as it is measured
+        r = bench_stage(stage, args)
         print(f"{r['stage']:>5} {r['num_envs']:>6} {r['batch']:>6} {r['updates_per_iter']:>6} {r['reuse']:>6.0f} "
               f"{r['compile_s']:>9.1f} {r['env_sps']:>12,.0f} {r['updates_per_s']:>10,.0f} "
-              f"{r['env_only_sps']:>12,.0f} {r['learning_cost']:>19.1f}")
+              f"{r['env_only_sps']:>12,.0f} {r['learning_cost']:>19.1f}", flush=True)
     return 0
 
 
