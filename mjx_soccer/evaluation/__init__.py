@@ -1,0 +1,1 @@
+"""Evaluation: jitted matches between populations (payoffs), Nash averaging and agent selection."""
