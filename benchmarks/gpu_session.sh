@@ -21,6 +21,23 @@ case "$1" in
     cp /tmp/run/metrics.jsonl /tmp/run/config.json "$OUT/" 2>/dev/null
     cp /tmp/run/final_policy.msgpack "$OUT/" 2>/dev/null
     ;;
+  stage)
+    # T=... bash benchmarks/gpu_session.sh stage 1v1 [key=value ...]: one curriculum stage and its
+    # selection under /tmp/cur (earlier stages' results carried in runs/gpu/), results to $OUT.
+    shift; st=$1; shift
+    mkdir -p /tmp/cur && cp -r runs/gpu/. /tmp/cur/ 2>/dev/null
+    timeout "${T:-540}" python3 -m mjx_soccer.curriculum root=/tmp/cur stages=$st "$@" 2>&1 | grep -v warp | tee -a "$OUT/curriculum.log"
+    mkdir -p "$OUT/$st"
+    for f in config.json metrics.jsonl selection.json selected.msgpack final_policy.msgpack; do
+      cp /tmp/cur/$st/$f "$OUT/$st/" 2>/dev/null
+    done
+    cp /tmp/cur/curriculum.json "$OUT/" 2>/dev/null
+    ;;
+  payoffbench)
+    # T=... bash benchmarks/gpu_session.sh payoffbench STAGE [args]: 16 of that stage's snapshots.
+    shift; st=$1; shift
+    timeout "${T:-300}" python3 benchmarks/payoff_sps.py --pool /tmp/cur/$st/snapshots "$@" 2>&1 | grep -v warp | tee -a "$OUT/payoff_sps.log"
+    ;;
   trainbench)
     shift
     timeout "${T:-540}" python3 benchmarks/train_sps.py "$@" 2>&1 | grep -v warp | tee -a "$OUT/train_sps.log"

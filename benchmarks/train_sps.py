@@ -6,8 +6,8 @@
 For each stage shape it times train_chunk (learners explore, every player's transition is
 stored, updates_per_iter TD3 updates per learner) after warm-up and learning_starts, and the
 environment alone at the same number of matches (env_sps's rollout), both in this run. In the
-1v1 and 2v2 shapes the away players are frozen actors of the learners' architecture (random
-weights): the cost of acting for an opponent does not depend on its weights.
+1v1 and 2v2 shapes the away players are frozen actors of the previous stage's architecture
+(random weights): the cost of acting for an opponent does not depend on its weights.
 """
 
 from __future__ import annotations
@@ -37,7 +37,7 @@ def bench_stage(stage, args) -> dict:
     runner = trainer.init(jax.random.PRNGKey(0))
     opponents = None
     if trainer.num_opponents:
-        opponents = jax.vmap(trainer.agent.init)(jax.random.split(jax.random.PRNGKey(1), trainer.num_opponents)).actor
+        opponents = trainer.random_opponents(jax.random.PRNGKey(1))
     t0 = time.perf_counter()
     runner, _ = trainer.train_chunk(runner, opponents, args.iters)
     jax.block_until_ready(runner)

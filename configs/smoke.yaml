@@ -9,8 +9,14 @@ learning_starts: 80
 head_sizes: [16, 16]
 trunk_sizes: [32, 32]
 time_limit: 2.0
-iters_per_chunk: 20
+iters_per_chunk: 10
 eval_episodes: 8
 eval_every: 400
 checkpoint_every: 320
 snapshot_every: 80
+# The curriculum's selections at smoke size (python -m mjx_soccer.curriculum preset=smoke).
+selection:
+  task_episodes: 8
+  payoff_episodes: 8
+  max_finalists: 3
+  slots: 64

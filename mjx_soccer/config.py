@@ -19,7 +19,6 @@ from mjx_soccer.env.config import EnvConfig
 
 CONFIG_DIR = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "configs")
 STAGES = {"1v0": (1, 0), "1v1": (1, 1), "2v2": (2, 2)}
-TRAINABLE_STAGES = ("1v0",)  # 1v1 and 2v2 need frozen opponents from the curriculum
 
 
 class ConfigError(ValueError):
@@ -31,7 +30,7 @@ class TrainConfig:
     """One training run. Hashable: it is a static argument of the compiled loop."""
 
     stage: str = "1v0"
-    """Curriculum stage: 1v0 (trains here), 1v1, 2v2."""
+    """Curriculum stage: 1v0, 1v1 (against a frozen 1v0 agent), 2v2 (against a frozen 1v1 team)."""
     seed: int = 0
     """Base seed; seed s of num_seeds uses fold_in(PRNGKey(seed), s)."""
     num_seeds: int = 1
@@ -68,6 +67,11 @@ class TrainConfig:
     physics_timestep: float = 0.005
     reward: str = "dense"
     time_limit: float | None = None
+    eval_control_timestep: float = 0.05
+    """Control step of evaluations (the paper's HCT trains at 0.1 s and evaluates at 0.05 s)."""
+    opponent: str = ""
+    """Frozen opponent of 1v1 and 2v2: a run directory (its selected agent or team) or a policy
+    file, FILE@I for agent I of a file with several."""
     iters_per_chunk: int = 50
     """Iterations per compiled chunk: the loop leaves the device only between chunks."""
     eval_episodes: int = 1000
@@ -110,6 +114,7 @@ class TrainConfig:
             bad("head_sizes" if not all(h >= 1 for h in self.head_sizes) else "trunk_sizes", "positive layer sizes")
         try:
             self.env_config()
+            self.env_config(control_timestep=self.eval_control_timestep)
             self.td3_config()
         except ValueError as e:
             raise ConfigError(str(e)) from None
@@ -119,10 +124,11 @@ class TrainConfig:
     def teams(self) -> tuple[int, int]:
         return STAGES[self.stage]
 
-    def env_config(self) -> EnvConfig:
+    def env_config(self, **changes) -> EnvConfig:
         home, away = self.teams
-        return EnvConfig(home=home, away=away, control_timestep=self.control_timestep,
-                         physics_timestep=self.physics_timestep, reward=self.reward, time_limit=self.time_limit)
+        values = dict(home=home, away=away, control_timestep=self.control_timestep,
+                      physics_timestep=self.physics_timestep, reward=self.reward, time_limit=self.time_limit)
+        return EnvConfig(**(values | changes))
 
     def td3_config(self) -> TD3Config:
         return TD3Config(actor_lr=self.actor_lr, critic_lr=self.critic_lr, gamma=self.gamma, tau=self.tau,
@@ -179,26 +185,48 @@ def cast_field(cls, name: str, text: str):
     return text
 
 
-def _load_yaml(name: str) -> dict:
+def _load_yaml(name: str, section: str | None = None) -> dict:
+    """configs/<name>.yaml as strings: its training keys, or the mapping under `section`
+    (a preset's `selection:` keys for the curriculum's selections)."""
     path = os.path.join(CONFIG_DIR, f"{name}.yaml")
     if not os.path.exists(path):
         choices = sorted(f[:-5] for f in os.listdir(CONFIG_DIR) if f.endswith(".yaml"))
         raise ConfigError(f"preset {name!r} is not allowed: one of {choices}")
     with open(path) as f:
         values = yaml.safe_load(f) or {}
+    values = values.get(section) or {} if section else {k: v for k, v in values.items() if not isinstance(v, dict)}
     return {k: str(v) if not isinstance(v, (list, tuple)) else ",".join(map(str, v)) for k, v in values.items()}
 
 
-def parse_overrides(tokens: list[str]) -> TrainConfig:
-    """['stage=1v0', 'preset=smoke', 'seed=3', ...] -> TrainConfig."""
+def split_pairs(tokens: list[str], allowed) -> dict[str, str]:
+    """['a=1', 'b=x'] -> {'a': '1', 'b': 'x'}; ConfigError for a token that is not key=value or an
+    unknown key (allowed: the keys accepted)."""
+    allowed = list(allowed)
     pairs = {}
     for tok in tokens:
         key, sep, value = tok.partition("=")
         if not sep or not key:
-            raise ConfigError(f"argument {tok!r} is not allowed: write key=value (keys: {', '.join(_FIELDS)})")
-        if key not in _FIELDS:
-            raise ConfigError(f"unknown key {key!r}: allowed keys are {', '.join(_FIELDS)}")
+            raise ConfigError(f"argument {tok!r} is not allowed: write key=value (keys: {', '.join(allowed)})")
+        if key not in allowed:
+            raise ConfigError(f"unknown key {key!r}: allowed keys are {', '.join(allowed)}")
         pairs[key] = value
+    return pairs
+
+
+def build(cls, pairs: dict[str, str]):
+    """cls(**pairs cast to its field types); its ValueError becomes a one-line ConfigError."""
+    values = {k: cast_field(cls, k, v) for k, v in pairs.items()}
+    try:
+        return cls(**values)
+    except ConfigError:
+        raise
+    except ValueError as e:
+        raise ConfigError(str(e)) from None
+
+
+def parse_overrides(tokens: list[str]) -> TrainConfig:
+    """['stage=1v0', 'preset=smoke', 'seed=3', ...] -> TrainConfig."""
+    pairs = split_pairs(tokens, _FIELDS)
     stage = pairs.get("stage", "1v0")
     if stage not in STAGES:
         raise ConfigError(f"stage={stage!r} is not allowed: one of {sorted(STAGES)}")
@@ -206,8 +234,7 @@ def parse_overrides(tokens: list[str]) -> TrainConfig:
     if pairs.get("preset"):
         merged.update(_load_yaml(pairs["preset"]))
     merged.update(pairs)
-    values = {k: cast_field(TrainConfig, k, v) for k, v in merged.items()}
-    return TrainConfig(**values)
+    return build(TrainConfig, merged)
 
 
 def to_dict(cfg: TrainConfig) -> dict:

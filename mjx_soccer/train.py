@@ -18,7 +18,27 @@ import os
 import sys
 import time
 
-from mjx_soccer.config import TRAINABLE_STAGES, ConfigError, TrainConfig, from_dict, parse_overrides, to_dict
+from mjx_soccer.config import ConfigError, TrainConfig, from_dict, parse_overrides, to_dict
+
+
+def load_opponents(cfg: TrainConfig):
+    """(params [away, ...], NetworkConfig, names) of cfg.opponent, or (None, None, []) in 1v0.
+
+    Raises ConfigError when the stage needs an opponent and cfg.opponent is missing or unusable."""
+    home, away = cfg.teams
+    if not away:
+        return None, None, []
+    if not cfg.opponent:
+        prev = {1: "1v0", 2: "1v1"}[away]
+        raise ConfigError(f"stage={cfg.stage} needs opponent=PATH: a {prev} run directory with a selection "
+                          f"(python -m mjx_soccer.select RUN_DIR) or a {prev} policy file")
+    from mjx_soccer.agents.policy import load_team, view_indices
+    try:
+        params, net, names = load_team(cfg.opponent, away)
+        view_indices(net, 0, home, away - 1)
+    except (OSError, ValueError, KeyError) as e:
+        raise ConfigError(str(e).splitlines()[0]) from None
+    return params, net, names
 
 
 def _bar(frac: float, width: int = 24) -> str:
@@ -54,7 +74,8 @@ def run(cfg: TrainConfig, *, max_chunks: int | None = None, log=print) -> dict:
                               f"use the same settings to resume or another run_dir")
     checkpoint.write_json(config_path, to_dict(cfg))
 
-    trainer = Trainer(cfg)
+    opponents, opponent_net, opponent_names = load_opponents(cfg)
+    trainer = Trainer(cfg, opponent_net)
     runner = trainer.init(jax.random.PRNGKey(cfg.seed))
     mngr = checkpoint.manager(os.path.join(run_dir, "checkpoints"), cfg.keep_checkpoints)
     metrics_path = os.path.join(run_dir, "metrics.jsonl")
@@ -82,7 +103,7 @@ def run(cfg: TrainConfig, *, max_chunks: int | None = None, log=print) -> dict:
         else:
             n = min(snap_iters, total_iters - it)
         t0 = time.time()
-        runner, m = trainer.train_chunk(runner, None, n)
+        runner, m = trainer.train_chunk(runner, opponents, n)
         m = {k: float(v) for k, v in jax.device_get(m).items()}
         prev, it = it, it + n
         chunks += 1
@@ -92,7 +113,8 @@ def run(cfg: TrainConfig, *, max_chunks: int | None = None, log=print) -> dict:
                "env_steps_per_s": n * cfg.num_envs * cfg.num_seeds / wall, **m}
         final = it >= total_iters
         if it // eval_iters > prev // eval_iters or final:
-            ev = trainer.evaluate(runner.learners.actor, jax.random.fold_in(eval_key, it), cfg.eval_episodes)
+            ev = trainer.evaluate(runner.learners.actor, jax.random.fold_in(eval_key, it), cfg.eval_episodes,
+                                  opponents)
             ev = {k: np.asarray(v).tolist() for k, v in jax.device_get(ev).items()}
             row.update({f"eval/{k}": v for k, v in ev.items()})
             last_eval = ev
@@ -100,7 +122,7 @@ def run(cfg: TrainConfig, *, max_chunks: int | None = None, log=print) -> dict:
             f.write(json.dumps(row) + "\n")
         if it > snap_from:
             checkpoint.save_params(os.path.join(run_dir, "snapshots", f"{env_steps:012d}.msgpack"),
-                                   runner.learners.actor, _meta(cfg, trainer, env_steps))
+                                   runner.learners.actor, _meta(cfg, trainer, env_steps, opponent_names))
         if it // ckpt_iters > prev // ckpt_iters or final:
             checkpoint.save(mngr, it, runner)
         succ = "" if last_eval is None else f" | success {np.mean(last_eval['success_rate']):.2f}"
@@ -109,18 +131,17 @@ def run(cfg: TrainConfig, *, max_chunks: int | None = None, log=print) -> dict:
             f"{rate:,.0f} steps/s{succ} | ETA {_eta((total_iters - it) * cfg.num_envs * cfg.num_seeds / rate)}")
     if it >= total_iters:
         checkpoint.save_params(os.path.join(run_dir, "final_policy.msgpack"), runner.learners.actor,
-                               _meta(cfg, trainer, it * cfg.num_envs))
+                               _meta(cfg, trainer, it * cfg.num_envs, opponent_names))
     mngr.close()
     return {"run_dir": run_dir, "iteration": it, "env_steps": it * cfg.num_envs, "eval": last_eval,
             "wall_s": time.time() - t_start, "finished": it >= total_iters}
 
 
-def _meta(cfg: TrainConfig, trainer, env_steps: int) -> dict:
-    net = trainer.net
+def _meta(cfg: TrainConfig, trainer, env_steps: int, opponent_names: list[str]) -> dict:
+    from mjx_soccer.agents.policy import RUN_AXES, net_meta
     return {"stage": cfg.stage, "env_steps": env_steps, "num_seeds": cfg.num_seeds, "seed": cfg.seed,
-            "num_learners": trainer.num_learners, "head_sizes": list(net.head_sizes),
-            "trunk_sizes": list(net.trunk_sizes), "n_opponents": net.n_opponents, "n_teammates": net.n_teammates,
-            "pool_opponents": net.pool_opponents, "control_timestep": cfg.control_timestep}
+            "num_learners": trainer.num_learners, "axes": list(RUN_AXES), **net_meta(trainer.net),
+            "control_timestep": cfg.control_timestep, "opponent": cfg.opponent, "opponent_names": opponent_names}
 
 
 def _truncate_metrics(path: str, upto_env_steps: int) -> None:
@@ -140,9 +161,7 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     try:
         cfg = parse_overrides(argv)
-        if cfg.stage not in TRAINABLE_STAGES:
-            raise ConfigError(f"stage={cfg.stage!r} is not allowed yet: this version trains {TRAINABLE_STAGES} "
-                              f"(1v1 and 2v2 need a frozen opponent from the curriculum)")
+        load_opponents(cfg)  # a bad opponent fails here, before anything is written
         from mjx_soccer.runtime import configure_cpu_threads
         configure_cpu_threads()
         summary = run(cfg)

@@ -46,7 +46,8 @@ def test_smoke_run_writes_every_artefact(smoke_run):
 @pytest.mark.parametrize("args,needle", [
     (["colour=red"], "unknown key 'colour'"),
     (["num_envs=5e5"], "num_envs='5e5'"),
-    (["stage=1v1"], "stage='1v1' is not allowed yet"),
+    (["stage=1v1"], "stage=1v1 needs opponent=PATH"),
+    (["stage=2v2", "opponent=/no/such/run"], "opponent='/no/such/run' does not exist"),
     (["stage=3v3"], "stage='3v3'"),
     (["preset=huge"], "preset 'huge'"),
     (["control_timestep=0.033"], "control_timestep=0.033"),
@@ -71,7 +72,7 @@ def _final_params(run_dir):
 def test_resume_gives_the_uninterrupted_result(smoke_run, tmp_path):
     full_dir, _ = smoke_run
     cfg = parse_overrides(["stage=1v0", "preset=smoke", f"run_dir={tmp_path}"])
-    first = train.run(cfg, max_chunks=2, log=lambda *_: None)  # stops after iteration 40 (a checkpoint)
+    first = train.run(cfg, max_chunks=4, log=lambda *_: None)  # stops after iteration 40 (a checkpoint)
     assert not first["finished"] and first["iteration"] == 40
     resumed = []
     second = train.run(cfg, log=resumed.append)

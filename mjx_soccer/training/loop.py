@@ -1,7 +1,8 @@
 """The compiled training loop: all seeds, matches, buffers and updates in one jitted lax.scan.
 
 One iteration steps every parallel match once with the learners' noisy actions (uniform random
-during warm-up) and the frozen opponents' deterministic actions, writes every player's transition
+during warm-up) and the frozen opponents' deterministic actions (actors of the previous stage's
+architecture, `opponent_net`, each reading its part of the match observation), writes every player's transition
 to that player's ring buffer, and runs `updates_per_iter` TD3 updates per learner (after
 `learning_starts`). Seeds sit on a leading axis [S], learners on [L] after it: each seed has its
 own learners, buffers and keys. The loop leaves the device only between chunks.
@@ -14,10 +15,12 @@ import jax
 import jax.numpy as jnp
 
 from mjx_soccer.agents import replay
-from mjx_soccer.agents.networks import NetworkConfig
+from mjx_soccer.agents.networks import NetworkConfig, init_params
+from mjx_soccer.agents.policy import team_actions
 from mjx_soccer.agents.td3 import TD3, TD3State, Transition
 from mjx_soccer.config import TrainConfig
 from mjx_soccer.env import EnvState, SoccerEnv
+from mjx_soccer.evaluation.match import Matches
 
 
 @jax.tree_util.register_dataclass
@@ -38,16 +41,22 @@ class Runner:
 class Trainer:
     """The static parts of a run: env, networks and the compiled functions built from them."""
 
-    def __init__(self, cfg: TrainConfig):
+    def __init__(self, cfg: TrainConfig, opponent_net: NetworkConfig | None = None):
+        """opponent_net: the frozen opponents' architecture (default: the previous stage's, with
+        cfg's layer sizes: a 1v0 network in 1v1, a 1v1 network in 2v2)."""
         self.cfg = cfg
         self.env = SoccerEnv(cfg.env_config())
         home, away = cfg.teams
         self.num_learners, self.num_opponents = home, away
         self.net = NetworkConfig(head_sizes=cfg.head_sizes, trunk_sizes=cfg.trunk_sizes, n_opponents=away,
                                  n_teammates=home - 1, pool_opponents=away > 1)
+        if away and opponent_net is None:
+            opponent_net = NetworkConfig(head_sizes=cfg.head_sizes, trunk_sizes=cfg.trunk_sizes,
+                                         n_opponents=away - 1, n_teammates=0)
+        self.opponent_net = opponent_net
         self.agent = TD3(self.net, cfg.td3_config())
+        self.matches = Matches(cfg.env_config(control_timestep=cfg.eval_control_timestep), self.net, opponent_net)
         self.train_chunk = jax.jit(self._train_chunk, static_argnums=2, donate_argnums=0)
-        self.evaluate = jax.jit(self._evaluate, static_argnums=2)
 
     # Initial state.
     def init(self, key: jax.Array) -> Runner:
@@ -73,6 +82,11 @@ class Trainer:
         runner = jax.tree.map(lambda x: jnp.array(x, copy=True), runner)
         return jax.device_put(runner, jax.devices()[0])
 
+    def random_opponents(self, key: jax.Array):
+        """[O, ...] frozen opponent actors of opponent_net with fresh random weights (benchmarks, tests)."""
+        keys = jax.random.split(key, self.num_opponents)
+        return jax.vmap(lambda k: init_params(self.opponent_net, k)[0])(keys)
+
     # One iteration.
     def _actions(self, runner: Runner, keys, opponents):
         """f32[S, E, A, action]: learners explore (uniform during warm-up), opponents act greedily.
@@ -91,16 +105,23 @@ class Trainer:
 
         acts = jax.vmap(one_seed)(runner.learners.actor, obs, keys)
         if self.num_opponents:
-            opp = jax.vmap(lambda p, o: agent.act(p, o), in_axes=(0, 2), out_axes=2)(opponents, obs[:, :, L:])
+            opp = team_actions(self.opponent_net, opponents, obs[:, :, L:], n_opponents=L,
+                               n_teammates=self.num_opponents - 1)
             acts = jnp.concatenate([acts, opp], axis=2)
         return acts
+
+    def es_sources(self) -> list[list[int]]:
+        """For each learner, the buffers its batches draw from: its own, then (with experience
+        sharing) every frozen opponent's, floor(batch / n) transitions from each."""
+        L, P = self.num_learners, self.env.num_players
+        return [[l] + (list(range(L, P)) if self.cfg.es else []) for l in range(L)]
 
     def _update_learners(self, runner: Runner, keys):
         """updates_per_iter TD3 updates for every seed and learner (ES batches where switched on).
 
         keys: [S], one per seed."""
-        cfg, L, P = self.cfg, self.num_learners, self.env.num_players
-        sources = [[l] + (list(range(L, P)) if cfg.es else []) for l in range(L)]
+        cfg, L = self.cfg, self.num_learners
+        sources = self.es_sources()
 
         def one_seed(learners, buffers, k):
             def one_update(learners, k_upd):
@@ -161,38 +182,14 @@ class Trainer:
             "nonfinite": jnp.sum(metrics["nonfinite"])}
 
     # Evaluation.
-    def _evaluate(self, actor_params, key, n_episodes: int, opponents=None) -> dict:
-        """Deterministic play of n_episodes matches per learner set.
+    def evaluate(self, actor_params, key, n_episodes: int, opponents=None) -> dict:
+        """Deterministic play of n_episodes complete matches per seed, at eval_control_timestep.
 
-        actor_params: [S, L, ...] learner actors. Returns per seed: success rate (a home goal
-        within the time limit), mean episode length (steps) and mean home vel-to-ball.
-        """
-        env, L = self.env, self.num_learners
-        steps = env.cfg.max_episode_steps
-
-        def one(params, k):
-            state = jax.vmap(env.reset)(jax.random.split(k, n_episodes))
-
-            def body(carry, _):
-                s, alive, success, length, vtb = carry
-                obs = s.obs
-                acts = jax.vmap(self.agent.act, in_axes=(0, 1), out_axes=1)(params, obs[:, :L])
-                if self.num_opponents:
-                    opp = jax.vmap(self.agent.act, in_axes=(0, 1), out_axes=1)(opponents, obs[:, L:])
-                    acts = jnp.concatenate([acts, opp], axis=1)
-                s = jax.vmap(env.step)(s, acts)
-                done = s.terminated | s.truncated
-                success = success | (alive & (s.metrics["goals/home"] > 0))
-                length = length + alive.astype(jnp.float32)
-                vtb = vtb + jnp.where(alive, s.metrics["vel_to_ball/home"], 0.0)
-                return (s, alive & ~done, success, length, vtb), None
-
-            zeros = jnp.zeros(n_episodes)
-            init = (state, jnp.ones(n_episodes, bool), jnp.zeros(n_episodes, bool), zeros, zeros)
-            (_, _, success, length, vtb), _ = jax.lax.scan(body, init, None, length=steps)
-            return {"success_rate": jnp.mean(success.astype(jnp.float32)), "episode_length": jnp.mean(length),
-                    "vel_to_ball": jnp.mean(vtb / jnp.maximum(length, 1.0))}
-
-        keys = jax.random.split(key, jax.tree.leaves(actor_params)[0].shape[0])
-        return jax.vmap(one)(actor_params, keys)
-
+        actor_params: [S, L, ...] learner actors; opponents: [O, ...] frozen actors. Returns per
+        seed: success rate (a home goal within the time limit), goal difference, mean episode
+        length (control steps) and mean home vel-to-ball."""
+        seeds = jax.tree.leaves(actor_params)[0].shape[0]
+        away = None if opponents is None else jax.tree.map(lambda x: jnp.broadcast_to(x, (seeds,) + x.shape), opponents)
+        r = self.matches(actor_params, away, key, n_episodes)
+        return {"success_rate": r["success/home"], "goal_diff": r["goal_diff"], "episode_length": r["episode_length"],
+                "vel_to_ball": r["vel_to_ball/home"]}

@@ -1,0 +1,84 @@
+"""Payoff evaluation speed: a population of agents plays every pairing in one compiled call.
+
+    python benchmarks/payoff_sps.py --pool runs/x/snapshots --agents 16 --episodes 1000
+    python benchmarks/payoff_sps.py --agents 4 --episodes 8 --slots 64        # random agents (CPU check)
+
+Takes --agents snapshots spread evenly over --pool (or random-weight 1v0 agents without a pool:
+they rarely score, so every match runs to the time limit, the worst case), plays them in 1v1
+(--format) for --episodes matches per pairing, unordered (each pair once) and, with --ordered,
+every ordered pairing (agents x agents), and prints the wall-clock including compilation (the
+issue's figure), the warm wall-clock of a second call and match-steps/s.
+"""
+
+from __future__ import annotations
+
+import argparse
+import glob
+import os
+import sys
+import time
+
+import jax
+import numpy as np
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+from mjx_soccer.runtime import configure_cpu_threads  # noqa: E402
+
+configure_cpu_threads()
+import jax.numpy as jnp  # noqa: E402
+
+from mjx_soccer.agents.networks import NetworkConfig, init_params  # noqa: E402
+from mjx_soccer.agents.policy import load_agents  # noqa: E402
+from mjx_soccer.env.config import EnvConfig  # noqa: E402
+from mjx_soccer.evaluation.match import Matches  # noqa: E402
+from mjx_soccer.evaluation.nash import nash_averaging  # noqa: E402
+from mjx_soccer.evaluation.selection import payoff_matrix  # noqa: E402
+
+
+def population(args):
+    if args.pool:
+        files = sorted(glob.glob(os.path.join(args.pool, "*.msgpack")))
+        picks = [files[i] for i in np.linspace(0, len(files) - 1, args.agents).round().astype(int)]
+        loaded = [load_agents(f) for f in picks]
+        params = jax.tree.map(lambda *xs: jnp.concatenate([x[:1] for x in xs]), *[p for p, *_ in loaded])
+        return params, loaded[0][1], [os.path.basename(f) for f in picks]
+    net = NetworkConfig(n_opponents=0)
+    params = jax.vmap(lambda k: init_params(net, k)[0])(jax.random.split(jax.random.PRNGKey(0), args.agents))
+    return params, net, [f"random{i}" for i in range(args.agents)]
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--pool", default="", help="a folder of policy files (a run's snapshots/)")
+    p.add_argument("--agents", type=int, default=16)
+    p.add_argument("--episodes", type=int, default=1000)
+    p.add_argument("--format", default="1v1", choices=["1v1", "2v2"])
+    p.add_argument("--slots", type=int, default=16384)
+    p.add_argument("--ordered", action="store_true", help="also time every ordered pairing")
+    args = p.parse_args(argv)
+    dev = jax.devices()[0]
+    print(f"# device: {dev.device_kind} ({dev.platform}), jax {jax.__version__}")
+    params, net, names = population(args)
+    n = int(args.format[0])
+    teams = [(i,) * n for i in range(len(names))]
+    matches = Matches(EnvConfig(home=n, away=n), net, net, slots=args.slots)
+    print(f"\n{'pairings':>8} {'episodes':>8} {'first call s':>12} {'warm call s':>11} {'mean length':>11} "
+          f"{'match-steps/s':>13} {'best Nash':>10}")
+    for ordered in [False] + ([True] if args.ordered else []):
+        times = []
+        for call in range(2):
+            t0 = time.perf_counter()
+            payoff, pairings = payoff_matrix(matches, params, teams, jax.random.PRNGKey(call), args.episodes,
+                                             ordered=ordered)
+            times.append(time.perf_counter() - t0)
+        ratings, _ = nash_averaging(payoff)
+        pairs = len(pairings["pairs"])
+        mean_len = float(np.mean(pairings["episode_length"]))
+        sps = pairs * args.episodes * mean_len / times[1]
+        print(f"{pairs:>8} {args.episodes:>8} {times[0]:>12.1f} {times[1]:>11.1f} {mean_len:>11.1f} {sps:>13,.0f} "
+              f"{names[int(np.argmax(ratings))]:>10}", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

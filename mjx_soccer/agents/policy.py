@@ -1,0 +1,128 @@
+"""Frozen policies: how an agent trained in one match format reads another, and policy files.
+
+An agent's network fixes how many opponent and teammate blocks it reads (NetworkConfig). Placed in
+a larger match (a 1v0 agent as the 1v1 opponent, two 1v1 agents as the 2v2 opponent team), member
+m of its team reads its own 18 features, the opponent blocks m, m+1, ... (cyclically: the paper's
+1v1 agents in 2v2 each observe one fixed opponent) and its first teammates.
+
+Policy files (msgpack, written atomically by mjx_soccer.checkpoint.save_params) hold actor
+parameters with leading axes named by meta["axes"]: ("seed", "learner") for the snapshots and
+final policies a run writes, ("agent",) for selected agents and teams.
+"""
+
+from __future__ import annotations
+
+import os
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from mjx_soccer.agents.networks import Actor, NetworkConfig
+from mjx_soccer.env.obs import OTHER_FEATURES, OWN_FEATURES
+
+RUN_AXES = ("seed", "learner")
+AGENT_AXES = ("agent",)
+SELECTED_FILE = "selected.msgpack"
+
+
+def view_indices(net: NetworkConfig, member: int, n_opponents: int, n_teammates: int) -> np.ndarray:
+    """i32[net.observation_size]: the features of a match observation that `net` reads.
+
+    The match observation has n_opponents then n_teammates blocks of OTHER_FEATURES after the
+    player's own features (mjx_soccer.env.obs)."""
+    if net.n_opponents > n_opponents or net.n_teammates > n_teammates:
+        raise ValueError(f"a network for {net.n_opponents} opponents and {net.n_teammates} teammates cannot play "
+                         f"a match with {n_opponents} opponents and {n_teammates} teammates")
+    blocks = [(member + k) % n_opponents for k in range(net.n_opponents)]
+    blocks += [n_opponents + k for k in range(net.n_teammates)]
+    idx = list(range(OWN_FEATURES))
+    for b in blocks:
+        start = OWN_FEATURES + OTHER_FEATURES * b
+        idx += list(range(start, start + OTHER_FEATURES))
+    return np.asarray(idx, np.int32)
+
+
+def team_actions(net: NetworkConfig, params, obs: jax.Array, n_opponents: int, n_teammates: int) -> jax.Array:
+    """Deterministic actions of a team whose members all use `net`.
+
+    params: [n, ...] one actor per member; obs: f32[..., n, D] the members' match observations.
+    Returns f32[..., n, action_dim]."""
+    actor = Actor(net)
+    acts = []
+    for m in range(obs.shape[-2]):
+        idx = view_indices(net, m, n_opponents, n_teammates)
+        p = jax.tree.map(lambda x, m=m: x[m], params)
+        acts.append(actor.apply({"params": p}, obs[..., m, idx]))
+    return jnp.stack(acts, axis=-2)
+
+
+def net_from_meta(meta: dict) -> NetworkConfig:
+    return NetworkConfig(head_sizes=tuple(meta["head_sizes"]), trunk_sizes=tuple(meta["trunk_sizes"]),
+                         n_opponents=meta["n_opponents"], n_teammates=meta["n_teammates"],
+                         pool_opponents=meta["pool_opponents"])
+
+
+def net_meta(net: NetworkConfig) -> dict:
+    return {"head_sizes": list(net.head_sizes), "trunk_sizes": list(net.trunk_sizes), "n_opponents": net.n_opponents,
+            "n_teammates": net.n_teammates, "pool_opponents": net.pool_opponents}
+
+
+def load_agents(path: str):
+    """Returns (params [N, ...] as jax arrays, NetworkConfig, meta, names) of a policy file.
+
+    `names` describe the agents ("seed0/learner0" for run files, meta["names"] otherwise)."""
+    from mjx_soccer.checkpoint import load_params
+
+    params, meta = load_params(path)
+    axes = tuple(meta.get("axes", RUN_AXES))
+    lead = tuple(np.shape(jax.tree.leaves(params)[0])[:len(axes)])
+    n = int(np.prod(lead))
+    flat = jax.tree.map(lambda x: jnp.asarray(np.reshape(x, (n,) + np.shape(x)[len(axes):])), params)
+    if axes == RUN_AXES:
+        names = [f"seed{s}/learner{l}" for s in range(lead[0]) for l in range(lead[1])]
+    else:
+        names = list(meta.get("names", [f"agent{i}" for i in range(n)]))
+    return flat, net_from_meta(meta), meta, names
+
+
+def save_agents(path: str, params, net: NetworkConfig, names: list[str], meta: dict) -> None:
+    """Saves agents stacked on a leading axis [N] (a selected agent, N=1, or team, N=2)."""
+    from mjx_soccer.checkpoint import save_params
+
+    save_params(path, params, {**meta, **net_meta(net), "axes": list(AGENT_AXES), "names": list(names)})
+
+
+def resolve(spec: str) -> str:
+    """A policy file path from `spec`: a file, or a run directory holding a selection."""
+    if os.path.isdir(spec):
+        path = os.path.join(spec, SELECTED_FILE)
+        if not os.path.exists(path):
+            raise FileNotFoundError(f"opponent={spec!r} is a directory without {SELECTED_FILE}: "
+                                    f"run `python -m mjx_soccer.select {spec}` first, or name a policy file")
+        return path
+    if not os.path.isfile(spec):
+        raise FileNotFoundError(f"opponent={spec!r} does not exist: a run directory or a .msgpack policy file")
+    return spec
+
+
+def load_team(spec: str, size: int):
+    """(params [size, ...], NetworkConfig, names) for a frozen team of `size` from an opponent spec.
+
+    `spec` is a run directory (its selected agent or team), a policy file, or FILE@I to take agent I
+    of a file with several (a run's final_policy.msgpack@3: seed 3). A single agent fills a team
+    of two by playing both positions."""
+    path, _, pick = spec.partition("@")
+    params, net, meta, names = load_agents(resolve(path))
+    if pick:
+        if not pick.isdigit() or int(pick) >= len(names):
+            raise ValueError(f"opponent={spec!r}: the index after @ must be an agent index below {len(names)}")
+        i = int(pick)
+        params, names = jax.tree.map(lambda x: x[i:i + 1], params), [names[i]]
+    n = len(names)
+    if n == size:
+        return params, net, names
+    if n == 1:
+        return jax.tree.map(lambda x: jnp.repeat(x, size, axis=0), params), net, names * size
+    raise ValueError(f"opponent={spec!r} holds {n} agents ({', '.join(names)}): this stage needs {size}; "
+                     f"pick one with @INDEX")

@@ -1,0 +1,196 @@
+"""python -m mjx_soccer.evaluate SOURCE [SOURCE ...] [format=1v1] [episodes=1000] [out=DIR] [key=value ...]
+
+Plays every pair of competitors drawn from the given agents in one compiled call per batch of
+pairings, and writes to `out`:
+
+    payoff.json   names, the payoff matrix (expected goal difference, row against column),
+                  Nash ratings and mixture, per-competitor metrics, every pairing's results
+    payoff.csv    the payoff matrix with row and column names
+    agents.csv    per competitor: Nash rating and mass, success rate, goal difference, episode
+                  length, vel-to-ball, teammate-spread-out, pass, interception, pass-10m and
+                  interception-10m (means over its matches)
+
+A SOURCE is a run directory (its selected agent or team), a policy file (a run's
+final_policy.msgpack or a snapshot: every seed), or FILE@I (agent I of a file). All agents must
+share one network architecture. format=1v1: each agent is a competitor. format=2v2: teams=given
+makes each source a team (a single agent plays both positions); teams=all forms every two-player
+team of all agents, a player paired with itself included.
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import io
+import os
+import sys
+import time
+
+from mjx_soccer.config import ConfigError, build, split_pairs
+
+
+@dataclasses.dataclass(frozen=True, kw_only=True)
+class EvaluateConfig:
+    format: str = "1v1"
+    """1v1 or 2v2."""
+    episodes: int = 1000
+    """Matches per pairing."""
+    teams: str = "given"
+    """2v2 only: given (each source is a team) or all (every two-player team of all agents)."""
+    ordered: bool = False
+    """Play every ordered pairing (each side as home, self-play included) instead of each unordered pair once."""
+    out: str = "eval"
+    seed: int = 0
+    slots: int = 16384
+    """Parallel match slots per compiled call."""
+    control_timestep: float = 0.05
+    time_limit: float | None = None
+    """Seconds per match (None: 30 s in 1v1, 45 s in 2v2)."""
+
+    def __post_init__(self):
+        if self.format not in ("1v1", "2v2"):
+            raise ConfigError(f"format={self.format!r} is not allowed: 1v1 or 2v2")
+        if self.teams not in ("given", "all"):
+            raise ConfigError(f"teams={self.teams!r} is not allowed: given or all")
+        for name in ("episodes", "slots"):
+            if getattr(self, name) < 1:
+                raise ConfigError(f"{name}={getattr(self, name)!r} is not allowed: a positive integer")
+
+
+def population(sources: list[str], cfg: EvaluateConfig):
+    """(params [N, ...], NetworkConfig, agent names, teams as tuples of agent indices, team names)."""
+    import jax
+    import jax.numpy as jnp
+
+    from mjx_soccer.agents.policy import load_agents, resolve
+
+    parts, names, groups, net = [], [], [], None
+    for spec in sources:
+        path, _, pick = spec.partition("@")
+        try:
+            params, n, _, agent_names = load_agents(resolve(path))
+        except (OSError, ValueError, KeyError) as e:
+            raise ConfigError(f"source {spec!r} is not allowed: {str(e).splitlines()[0]}") from None
+        if pick:
+            if not pick.isdigit() or int(pick) >= len(agent_names):
+                raise ConfigError(f"source {spec!r} is not allowed: the index after @ must be below {len(agent_names)}")
+            params = jax.tree.map(lambda x, i=int(pick): x[i:i + 1], params)
+            agent_names = [agent_names[int(pick)]]
+        if net is not None and n != net:
+            raise ConfigError(f"source {spec!r} is not allowed: its network ({n}) differs from the first source's "
+                              f"({net}); evaluate one architecture at a time")
+        net = n
+        label = os.path.basename(os.path.normpath(path)) or path
+        start = len(names)
+        names += [f"{label}:{a}" if len(agent_names) > 1 else label for a in agent_names]
+        groups.append(list(range(start, len(names))))
+        parts.append(params)
+    params = jax.tree.map(lambda *xs: jnp.concatenate(xs), *parts)
+    if cfg.format == "1v1":
+        teams = [(i,) for i in range(len(names))]
+    elif cfg.teams == "all":
+        import itertools
+        teams = list(itertools.combinations_with_replacement(range(len(names)), 2))
+    else:
+        teams = []
+        for spec, g in zip(sources, groups):
+            if len(g) > 2:
+                raise ConfigError(f"source {spec!r} is not allowed as a 2v2 team: it holds {len(g)} agents "
+                                  f"(pick two files, use @INDEX, or teams=all)")
+            teams.append((g[0], g[-1]))
+    team_names = ["+".join(names[i] for i in t) if len(set(t)) > 1 or len(t) == 1 else f"{names[t[0]]}x2"
+                  for t in teams]
+    return params, net, names, teams, team_names
+
+
+def competitor_metrics(teams, pairings: dict) -> list[dict]:
+    """Per competitor: the mean of its side's results over the pairings it played."""
+    from mjx_soccer.env.soccer import TEAMS
+
+    sides = [k.split("/")[0] for k in pairings if k.endswith("/home")]
+    sums = [dict.fromkeys(["goal_diff", "episode_length", *sides], 0.0) for _ in teams]
+    counts = [0] * len(teams)
+    for n, (i, j) in enumerate(pairings["pairs"]):
+        for c, side, sign in ((i, TEAMS[0], 1.0), (j, TEAMS[1], -1.0)):
+            if i == j and side == TEAMS[1]:
+                continue  # a competitor against itself counts once
+            sums[c]["goal_diff"] += sign * pairings["goal_diff"][n]
+            sums[c]["episode_length"] += pairings["episode_length"][n]
+            for s in sides:
+                sums[c][s] += pairings[f"{s}/{side}"][n]
+            counts[c] += 1
+    return [{k: v / counts[c] for k, v in sums[c].items()} if counts[c] else {} for c in range(len(teams))]
+
+
+def evaluate(sources: list[str], cfg: EvaluateConfig, log=print) -> dict:
+    import jax
+
+    from mjx_soccer.checkpoint import write_atomic, write_json
+    from mjx_soccer.env.config import EnvConfig
+    from mjx_soccer.evaluation.match import Matches
+    from mjx_soccer.evaluation.nash import nash_averaging
+    from mjx_soccer.evaluation.selection import payoff_matrix
+
+    t0 = time.time()
+    params, net, names, teams, team_names = population(sources, cfg)
+    size = int(cfg.format[0])
+    try:
+        env_cfg = EnvConfig(home=size, away=size, control_timestep=cfg.control_timestep, time_limit=cfg.time_limit)
+        matches = Matches(env_cfg, net, net, slots=cfg.slots)
+        from mjx_soccer.agents.policy import view_indices
+        view_indices(net, 0, size, size - 1)
+    except ValueError as e:
+        raise ConfigError(str(e)) from None
+    log(f"[evaluate] {len(team_names)} competitors in {cfg.format}, {cfg.episodes} matches per pairing")
+    payoff, pairings = payoff_matrix(matches, params, teams, jax.random.PRNGKey(cfg.seed), cfg.episodes,
+                                     ordered=cfg.ordered)
+    ratings, mixture = nash_averaging(payoff)
+    metrics = competitor_metrics(teams, pairings) if pairings["pairs"] else [{} for _ in teams]
+    rows = [{"name": team_names[c], "nash_rating": float(ratings[c]), "nash_mass": float(mixture[c]), **metrics[c]}
+            for c in range(len(teams))]
+    report = {"format": cfg.format, "config": dataclasses.asdict(cfg), "sources": sources, "agents": names,
+              "competitors": team_names, "payoff": payoff.tolist(), "ratings": ratings.tolist(),
+              "mixture": mixture.tolist(), "metrics": rows, "pairings": pairings,
+              "wall_s": round(time.time() - t0, 2)}
+    os.makedirs(cfg.out, exist_ok=True)
+    write_json(os.path.join(cfg.out, "payoff.json"), report)
+    buf = io.StringIO()
+    w = csv.writer(buf)
+    w.writerow([""] + team_names)
+    for name, row in zip(team_names, payoff):
+        w.writerow([name] + [f"{v:.4f}" for v in row])
+    write_atomic(os.path.join(cfg.out, "payoff.csv"), buf.getvalue().encode())
+    buf = io.StringIO()
+    fields = ["name", "nash_rating", "nash_mass"] + sorted({k for r in rows for k in r} - {"name", "nash_rating", "nash_mass"})
+    w = csv.DictWriter(buf, fields)
+    w.writeheader()
+    w.writerows(rows)
+    write_atomic(os.path.join(cfg.out, "agents.csv"), buf.getvalue().encode())
+    best = max(range(len(rows)), key=lambda c: rows[c]["nash_rating"])
+    log(f"[evaluate] best Nash rating: {team_names[best]} ({ratings[best]:.3f}); {report['wall_s']:.1f} s "
+        f"-> {cfg.out}/payoff.json, payoff.csv, agents.csv")
+    return report
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    if not argv or any(a in ("-h", "--help") for a in argv):
+        print(__doc__)
+        return 0 if argv else 2
+    sources = [a for a in argv if "=" not in a]
+    tokens = [a for a in argv if "=" in a]
+    try:
+        if not sources:
+            raise ConfigError("no SOURCE given: name run directories or policy files to evaluate")
+        cfg = build(EvaluateConfig, split_pairs(tokens, [f.name for f in dataclasses.fields(EvaluateConfig)]))
+        from mjx_soccer.runtime import configure_cpu_threads
+        configure_cpu_threads()
+        evaluate(sources, cfg)
+    except ConfigError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

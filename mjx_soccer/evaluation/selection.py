@@ -1,0 +1,248 @@
+"""Agent selection as the paper's Sec. III-H and IV-D: which agent of a stage becomes the next
+stage's frozen opponent.
+
+1. The pool: every snapshot of the last 20 % of training, all seeds (run_dir/snapshots).
+2. Each pool agent plays its training task (1v0; or 1v1 against the run's frozen opponent) for
+   task_episodes matches: success rate, mean episode length, mean vel-to-ball.
+3. Filter by success: 100 % for a 1v0 pool; the top 5 % for a 1v1 pool (the paper: >= 82.5 %).
+   If no 1v0 agent reaches 100 %, the agents at the pool's best success rate go on (reported).
+4. Per seed ("per trial"), the Pareto front of (shorter episodes, higher vel-to-ball).
+5. Candidates in the next stage's format: the front's agents themselves (1v1), or every
+   two-player team of them, a player paired with itself included (2v2: 11 agents, 66 teams).
+6. The candidates play each other (every unordered pair, payoff_episodes matches), giving the
+   antisymmetric payoff matrix of expected goal difference; Nash averaging rates them and the
+   highest rating is selected.
+
+`select(run_dir)` writes run_dir/selection.json (every number above) and run_dir/selected.msgpack
+(the selected agent, or team of two, as a policy file any stage's `opponent=` reads).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import glob
+import itertools
+import json
+import math
+import os
+import time
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from mjx_soccer.agents.policy import SELECTED_FILE, load_agents, load_team, save_agents
+from mjx_soccer.evaluation.match import Matches
+from mjx_soccer.evaluation.nash import nash_averaging
+
+SELECTION_FILE = "selection.json"
+NEXT_FORMAT = {"1v0": (1, 1), "1v1": (2, 2)}  # the format a stage's agents are compared in
+
+
+@dataclasses.dataclass(frozen=True, kw_only=True)
+class SelectionConfig:
+    task_episodes: int = 1000
+    """Matches per pool agent on its training task."""
+    payoff_episodes: int = 1000
+    """Matches per pairing of candidates."""
+    max_finalists: int = 16
+    """Pareto agents kept (highest success, then shortest episodes) before forming candidates."""
+    top_fraction: float = 0.05
+    """A 1v1 pool keeps its top fraction by success rate (the paper's top 5 %)."""
+    slots: int = 16384
+    """Parallel match slots per compiled evaluation call."""
+    seed: int = 0
+
+    def __post_init__(self):
+        for name in ("task_episodes", "payoff_episodes", "max_finalists", "slots"):
+            if getattr(self, name) < 1:
+                raise ValueError(f"{name}={getattr(self, name)!r} is not allowed: a positive integer")
+        if not 0 < self.top_fraction <= 1:
+            raise ValueError(f"top_fraction={self.top_fraction!r} is not allowed: in (0, 1]")
+
+
+# Pure steps (numpy), tested on synthetic populations.
+def success_threshold(stage: str, success: np.ndarray, top_fraction: float) -> tuple[float, str]:
+    """(threshold, rule): pool agents with success >= threshold pass the filter."""
+    best = float(np.max(success))
+    if stage == "1v0":
+        if best >= 1.0:
+            return 1.0, "100 % success"
+        return best, f"no agent reached 100 % success: the best rate {best:.3f} is kept"
+    q = float(np.quantile(success, 1.0 - top_fraction, method="lower"))
+    return q, f"top {100 * top_fraction:g} % success (>= {q:.3f})"
+
+
+def pareto_front(length: np.ndarray, vel_to_ball: np.ndarray) -> np.ndarray:
+    """bool[n]: not dominated, where i dominates j if its episodes are no longer, its vel-to-ball
+    no lower, and one of the two strictly better."""
+    n = len(length)
+    front = np.ones(n, bool)
+    for j in range(n):
+        no_worse = (length <= length[j]) & (vel_to_ball >= vel_to_ball[j])
+        better = (length < length[j]) | (vel_to_ball > vel_to_ball[j])
+        front[j] = not np.any(no_worse & better)
+    return front
+
+
+def shortlist(stage: str, success, length, vel_to_ball, seeds, cfg: SelectionConfig) -> dict:
+    """The filter and per-seed Pareto steps: indices into the pool, with the rule applied."""
+    success, length, vel_to_ball, seeds = map(np.asarray, (success, length, vel_to_ball, seeds))
+    threshold, rule = success_threshold(stage, success, cfg.top_fraction)
+    passed = success >= threshold - 1e-9
+    front = np.zeros(len(success), bool)
+    for s in np.unique(seeds[passed]):
+        idx = np.flatnonzero(passed & (seeds == s))
+        front[idx] = pareto_front(length[idx], vel_to_ball[idx])
+    finalists = sorted(np.flatnonzero(front), key=lambda i: (-success[i], length[i], i))[:cfg.max_finalists]
+    return {"threshold": threshold, "rule": rule, "passed": np.flatnonzero(passed).tolist(),
+            "pareto": np.flatnonzero(front).tolist(), "finalists": sorted(int(i) for i in finalists)}
+
+
+def candidates(stage: str, finalists: list[int]) -> list[tuple[int, ...]]:
+    """The teams that compete: single agents (1v0 pools) or every pair with replacement (1v1)."""
+    if NEXT_FORMAT[stage][0] == 1:
+        return [(i,) for i in finalists]
+    return list(itertools.combinations_with_replacement(finalists, 2))
+
+
+def pick(payoff: np.ndarray) -> dict:
+    """Nash averaging of the candidates' payoff: the highest rating wins (ties: more mass, lower index)."""
+    ratings, mixture = nash_averaging(payoff)
+    best = max(range(len(ratings)), key=lambda i: (round(float(ratings[i]), 9), float(mixture[i]), -i))
+    return {"index": best, "ratings": ratings.tolist(), "mixture": mixture.tolist()}
+
+
+# Device steps.
+def gather(params, index) -> object:
+    """Stacked parameters [N, ...] -> [len(index), ...] (index: a list, or nested lists for teams)."""
+    idx = jnp.asarray(np.asarray(index, np.int32))
+    return jax.tree.map(lambda x: x[idx], params)
+
+
+def payoff_matrix(matches: Matches, params, teams: list[tuple[int, ...]], key, episodes: int,
+                  ordered: bool = False, max_pairings: int = 1024) -> tuple[np.ndarray, dict]:
+    """Antisymmetric payoff [C, C] of expected goal difference between teams (tuples of agent
+    indices into params [N, ...]), and the per-pairing results.
+
+    Unordered (default): team i plays j as home for i < j; A[j, i] = -A[i, j] (the arena and its
+    kick-offs are symmetric). Ordered: every (i, j), i = j included, and A = (R - R^T) / 2.
+    Pairings go through the compiled call max_pairings at a time (the last batch padded)."""
+    c = len(teams)
+    pairs = [(i, j) for i in range(c) for j in range(c)] if ordered else list(itertools.combinations(range(c), 2))
+    results = {}
+    if pairs:
+        per_call = min(max_pairings, len(pairs))
+        outs = []
+        for start in range(0, len(pairs), per_call):
+            chunk = pairs[start:start + per_call]
+            padded = chunk + [chunk[-1]] * (per_call - len(chunk))
+            home = gather(params, [teams[i] for i, _ in padded])
+            away = gather(params, [teams[j] for _, j in padded])
+            r = matches(home, away, jax.random.fold_in(key, start), episodes)
+            outs.append({k: np.asarray(v)[:len(chunk)] for k, v in jax.device_get(r).items()})
+        results = {k: np.concatenate([o[k] for o in outs]) for k in outs[0]}
+    raw = np.zeros((c, c))
+    for n, (i, j) in enumerate(pairs):
+        raw[i, j] = results["goal_diff"][n]
+    payoff = (raw - raw.T) / 2.0 if ordered else raw - raw.T
+    return payoff, {"pairs": pairs, **{k: v.tolist() for k, v in results.items()}}
+
+
+def load_pool(run_dir: str):
+    """(params [N, ...], NetworkConfig, names, seeds, env_steps) of every snapshot in run_dir."""
+    files = sorted(glob.glob(os.path.join(run_dir, "snapshots", "*.msgpack")))
+    if not files:
+        raise FileNotFoundError(f"run_dir={run_dir!r} has no snapshots/*.msgpack: train it to the end first")
+    parts, names, seeds, steps, net = [], [], [], [], None
+    for f in files:
+        params, net, meta, agent_names = load_agents(f)
+        if meta["num_learners"] != 1:
+            raise ValueError(f"{f}: selection takes single-learner (1v0, 1v1) runs, not {meta['stage']}")
+        parts.append(params)
+        for name in agent_names:
+            seed = int(name.split("/")[0].removeprefix("seed"))
+            names.append(f"seed{seed}@{meta['env_steps']}")
+            seeds.append(seed)
+            steps.append(int(meta["env_steps"]))
+    params = jax.tree.map(lambda *xs: jnp.concatenate(xs), *parts)
+    return params, net, names, np.asarray(seeds), np.asarray(steps)
+
+
+def select(run_dir: str, cfg: SelectionConfig = SelectionConfig(), log=print) -> dict:
+    """Runs the whole selection for a 1v0 or 1v1 run directory and writes its report and pick."""
+    from mjx_soccer.config import from_dict
+
+    t0 = time.time()
+    with open(os.path.join(run_dir, "config.json")) as f:
+        train_cfg = from_dict(json.load(f))
+    stage = train_cfg.stage
+    if stage not in NEXT_FORMAT:
+        raise ValueError(f"stage={stage!r} runs are not selected from: selection takes 1v0 and 1v1 runs")
+    params, net, names, seeds, steps = load_pool(run_dir)
+    key = jax.random.PRNGKey(cfg.seed)
+    env_cfg = train_cfg.env_config(control_timestep=train_cfg.eval_control_timestep)
+
+    # 2. The training task.
+    opponent, opponent_net, opponent_names = None, None, []
+    if train_cfg.teams[1]:
+        opponent, opponent_net, opponent_names = load_team(train_cfg.opponent, train_cfg.teams[1])
+    n = len(names)
+    log(f"[select {stage}] {n} pool agents x {cfg.task_episodes} task matches")
+    task = Matches(env_cfg, net, opponent_net, slots=cfg.slots)
+    home = jax.tree.map(lambda x: x[:, None], params)
+    away = None if opponent is None else jax.tree.map(lambda x: jnp.broadcast_to(x, (n,) + x.shape), opponent)
+    r = jax.device_get(task(home, away, jax.random.fold_in(key, 0), cfg.task_episodes))
+    success, length, vtb = (np.asarray(r[k]) for k in ("success/home", "episode_length", "vel_to_ball/home"))
+
+    # 3-5. Filter, Pareto front per seed, candidates.
+    short = shortlist(stage, success, length, vtb, seeds, cfg)
+    teams = candidates(stage, short["finalists"])
+    log(f"[select {stage}] {len(short['passed'])} pass ({short['rule']}), {len(short['pareto'])} on the Pareto "
+        f"fronts, {len(short['finalists'])} finalists -> {len(teams)} candidates")
+
+    # 6. Payoff in the next stage's format, Nash averaging.
+    home_n, away_n = NEXT_FORMAT[stage]
+    match_cfg = dataclasses.replace(env_cfg, home=home_n, away=away_n)
+    payoff, pairings = payoff_matrix(Matches(match_cfg, net, net, slots=cfg.slots), params, teams,
+                                     jax.random.fold_in(key, 1), cfg.payoff_episodes)
+    chosen = pick(payoff)
+    team = teams[chosen["index"]]
+    team_names = [names[i] for i in team]
+    label = lambda t: "+".join(names[i] for i in t)  # noqa: E731
+
+    save_agents(os.path.join(run_dir, SELECTED_FILE), gather(params, list(team)), net, team_names,
+                {"stage": stage, "selected_from": os.path.abspath(run_dir), "control_timestep": env_cfg.control_timestep})
+    report = {
+        "stage": stage, "format": f"{home_n}v{away_n}", "run_dir": os.path.abspath(run_dir),
+        "opponent": train_cfg.opponent, "opponent_names": opponent_names, "config": dataclasses.asdict(cfg),
+        "pool": [{"name": names[i], "seed": int(seeds[i]), "env_steps": int(steps[i]),
+                  "success_rate": float(success[i]), "episode_length": float(length[i]),
+                  "vel_to_ball": float(vtb[i])} for i in range(n)],
+        "filter": {"rule": short["rule"], "threshold": short["threshold"],
+                   "passed": [names[i] for i in short["passed"]]},
+        "pareto": [names[i] for i in short["pareto"]],
+        "finalists": [names[i] for i in short["finalists"]],
+        "candidates": [label(t) for t in teams],
+        "payoff": payoff.tolist(), "ratings": chosen["ratings"], "mixture": chosen["mixture"],
+        "pairings": pairings,
+        "selected": {"name": label(team), "members": team_names, "rating": chosen["ratings"][chosen["index"]],
+                     "file": SELECTED_FILE},
+        "wall_s": round(time.time() - t0, 1),
+    }
+    from mjx_soccer.checkpoint import write_json
+    write_json(os.path.join(run_dir, SELECTION_FILE), _finite(report))
+    log(f"[select {stage}] selected {label(team)} (Nash rating {report['selected']['rating']:.3f}) "
+        f"in {report['wall_s']:.0f} s -> {os.path.join(run_dir, SELECTED_FILE)}")
+    return report
+
+
+def _finite(x):
+    """JSON-safe: non-finite floats become None."""
+    if isinstance(x, dict):
+        return {k: _finite(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_finite(v) for v in x]
+    if isinstance(x, float) and not math.isfinite(x):
+        return None
+    return x

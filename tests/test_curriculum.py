@@ -1,0 +1,172 @@
+"""The curriculum end to end at smoke size, frozen opponents, selection, matches and the CLIs."""
+
+import json
+import os
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+from mjx_soccer import curriculum, evaluate, select
+from mjx_soccer.agents.policy import load_agents, load_team, team_actions, view_indices
+from mjx_soccer.config import parse_overrides
+from mjx_soccer.evaluation import selection
+from mjx_soccer.evaluation.selection import SelectionConfig
+
+
+@pytest.fixture(scope="session")
+def curriculum_run(tmp_path_factory):
+    root = str(tmp_path_factory.mktemp("curriculum"))
+    log = []
+    summary = curriculum.run(["preset=smoke", f"root={root}"], log=log.append)
+    return root, summary, log
+
+
+def test_curriculum_runs_every_stage_and_selection(curriculum_run):
+    root, summary, log = curriculum_run
+    assert list(summary) == ["1v0", "1v1", "2v2"]
+    for stage in ("1v0", "1v1", "2v2"):
+        assert os.path.exists(os.path.join(root, stage, "final_policy.msgpack"))
+        assert summary[stage]["env_steps"] == 800
+    with open(os.path.join(root, "1v1", "config.json")) as f:
+        assert json.load(f)["opponent"] == os.path.join(root, "1v0")
+    with open(os.path.join(root, "2v2", "config.json")) as f:
+        assert json.load(f)["opponent"] == os.path.join(root, "1v1")
+    # 1v0 selection: one agent, compared in 1v1; 1v1 selection: a team of two, compared in 2v2.
+    _, net0, meta0, names0 = load_agents(os.path.join(root, "1v0", "selected.msgpack"))
+    assert len(names0) == 1 and net0.n_opponents == 0 and meta0["stage"] == "1v0"
+    _, net1, _, names1 = load_agents(os.path.join(root, "1v1", "selected.msgpack"))
+    assert len(names1) == 2 and net1.n_opponents == 1
+    for stage, fmt in (("1v0", "1v1"), ("1v1", "2v2")):
+        with open(os.path.join(root, stage, "selection.json")) as f:
+            rep = json.load(f)
+        assert rep["format"] == fmt and len(rep["pool"]) == 2  # 2 snapshots in the last 20 %
+        c = len(rep["candidates"])
+        a = np.array(rep["payoff"])
+        assert a.shape == (c, c) and np.allclose(a, -a.T)
+        assert rep["selected"]["name"] in rep["candidates"]
+        assert set(rep["finalists"]) <= set(rep["pareto"]) <= set(rep["filter"]["passed"])
+    assert any("selected" in line for line in log)
+
+
+def test_curriculum_rerun_keeps_finished_stages(curriculum_run):
+    root, summary, _ = curriculum_run
+    before = os.path.getmtime(os.path.join(root, "1v0", "selected.msgpack"))
+    log = []
+    again = curriculum.run(["preset=smoke", f"root={root}", "stages=1v0,1v1"], log=log.append)
+    assert again["1v0"]["selected"] == summary["1v0"]["selected"]
+    assert os.path.getmtime(os.path.join(root, "1v0", "selected.msgpack")) == before
+    assert sum("kept the earlier selection" in line for line in log) == 2
+
+
+def test_frozen_opponents_act_deterministically_and_never_change(curriculum_run):
+    from mjx_soccer.training.loop import Trainer
+
+    root, _, _ = curriculum_run
+    for stage, prev in (("1v1", "1v0"), ("2v2", "1v1")):
+        cfg = parse_overrides([f"stage={stage}", "preset=smoke", "random_steps=0", "learning_starts=0",
+                               f"opponent={os.path.join(root, prev)}"])
+        opponents, net, _ = load_team(cfg.opponent, cfg.teams[1])
+        copy = jax.tree.map(np.array, opponents)
+        trainer = Trainer(cfg, net)
+        runner, m = trainer.train_chunk(trainer.init(jax.random.PRNGKey(0)), opponents, 2)
+        assert np.isfinite(float(m["critic_loss"]))
+        for a, b in zip(jax.tree.leaves(opponents), jax.tree.leaves(copy)):
+            np.testing.assert_array_equal(np.asarray(a), b)
+        # Every stored opponent action is the frozen actor's output on its view of the stored obs.
+        L, O = cfg.teams
+        bufs = runner.buffers.data
+        n = int(runner.buffers.size[0, L])
+        obs = jnp.stack([bufs.obs[0, L + o, :n] for o in range(O)], axis=1)  # [n, O, D]
+        want = team_actions(net, opponents, obs, n_opponents=L, n_teammates=O - 1)
+        got = jnp.stack([bufs.action[0, L + o, :n] for o in range(O)], axis=1)
+        np.testing.assert_allclose(np.asarray(got), np.asarray(want), atol=1e-5)
+
+
+def test_views_read_own_features_and_one_fixed_opponent():
+    from mjx_soccer.agents.networks import NetworkConfig
+
+    solo = NetworkConfig(n_opponents=0)
+    np.testing.assert_array_equal(view_indices(solo, 0, 1, 0), np.arange(18))
+    one = NetworkConfig(n_opponents=1)
+    np.testing.assert_array_equal(view_indices(one, 0, 2, 1), np.r_[0:18, 18:24])  # opponent 0
+    np.testing.assert_array_equal(view_indices(one, 1, 2, 1), np.r_[0:18, 24:30])  # opponent 1
+    full = NetworkConfig(n_opponents=2, n_teammates=1)
+    np.testing.assert_array_equal(view_indices(full, 0, 2, 1), np.arange(36))
+    with pytest.raises(ValueError, match="cannot play"):
+        view_indices(full, 0, 1, 0)
+
+
+def test_experience_sharing_sources():
+    from mjx_soccer.training.loop import Trainer
+
+    def sources(stage, es):
+        cfg = parse_overrides([f"stage={stage}", "preset=smoke", f"es={es}"])
+        return Trainer(cfg).es_sources()
+
+    assert sources("1v1", "true") == [[0, 1]] and sources("1v1", "false") == [[0]]
+    assert sources("2v2", "true") == [[0, 2, 3], [1, 2, 3]] and sources("2v2", "false") == [[0], [1]]
+    assert sources("1v0", "true") == [[0]]
+
+
+def test_selection_on_a_synthetic_population_matches_a_hand_calculation():
+    cfg = SelectionConfig(max_finalists=16)
+    # 1v0 pool of 7 agents over 2 seeds: success must be 100 %.
+    success = [1.0, 1.0, 0.99, 1.0, 1.0, 1.0, 1.0]
+    length = [100, 120, 50, 110, 90, 95, 130]
+    vtb = [1.0, 1.5, 3.0, 0.9, 0.8, 1.2, 1.1]
+    seeds = [0, 0, 0, 0, 1, 1, 1]
+    s = selection.shortlist("1v0", success, length, vtb, seeds, cfg)
+    assert s["passed"] == [0, 1, 3, 4, 5, 6]
+    # Seed 0: 0 (100, 1.0) and 1 (120, 1.5) survive; 3 (110, 0.9) is dominated by 0.
+    # Seed 1: 4 (90, 0.8) and 5 (95, 1.2) survive; 6 (130, 1.1) is dominated by 5.
+    assert s["pareto"] == [0, 1, 4, 5] and s["finalists"] == [0, 1, 4, 5]
+    assert selection.candidates("1v0", s["finalists"]) == [(0,), (1,), (4,), (5,)]
+    # Candidate 2 (agent 4) beats everyone; the others are rock-paper-scissors.
+    a = np.array([[0, 1, -0.5, -1], [-1, 0, -0.5, 1], [0.5, 0.5, 0, 0.5], [1, -1, -0.5, 0]])
+    chosen = selection.pick(a)
+    assert chosen["index"] == 2 and chosen["mixture"][2] == pytest.approx(1.0)
+    # A 1v1 pool keeps its top 5 %: of 40 agents with rates 0.00 ... 0.975, the best two.
+    rates = np.arange(40) / 40
+    s = selection.shortlist("1v1", rates, np.full(40, 10.0), np.ones(40), np.zeros(40, int), cfg)
+    assert s["threshold"] == pytest.approx(0.95) and s["passed"] == [38, 39]
+    assert selection.candidates("1v1", [3, 7]) == [(3, 3), (3, 7), (7, 7)]
+    # No 1v0 agent at 100 %: the best rate goes on.
+    s = selection.shortlist("1v0", [0.5, 0.9, 0.9], [3, 2, 1], [1, 1, 1], [0, 0, 1], cfg)
+    assert s["passed"] == [1, 2] and "no agent reached 100 %" in s["rule"]
+
+
+def test_evaluate_writes_payoffs_ratings_and_metrics(curriculum_run, tmp_path):
+    root, _, _ = curriculum_run
+    out = tmp_path / "eval"
+    final = os.path.join(root, "1v0", "final_policy.msgpack")
+    code = evaluate.main([os.path.join(root, "1v0"), final, f"{final}@0", "episodes=4", "slots=16", f"out={out}"])
+    assert code == 0
+    rep = json.loads((out / "payoff.json").read_text())
+    a = np.array(rep["payoff"])
+    assert a.shape == (3, 3) and np.allclose(a, -a.T)
+    assert len(rep["pairings"]["pairs"]) == 3 and all(n == 4 for n in rep["pairings"]["episodes"])
+    assert abs(sum(rep["mixture"]) - 1) < 1e-9
+    agents = (out / "agents.csv").read_text().splitlines()
+    assert len(agents) == 4 and "interception_10m" in agents[0] and "vel_to_ball" in agents[0]
+    assert (out / "payoff.csv").read_text().count("\n") == 4
+    # 2v2 with the selected 1v1 team against the same agent twice.
+    team = os.path.join(root, "1v1")
+    one = os.path.join(root, "1v1", "final_policy.msgpack")
+    assert evaluate.main([team, one, "format=2v2", "episodes=2", "slots=8", f"out={out}2"]) == 0
+    rep = json.loads((tmp_path / "eval2" / "payoff.json").read_text())
+    assert len(rep["competitors"]) == 2 and rep["competitors"][1].endswith("x2")
+
+
+@pytest.mark.parametrize("main, args, needle", [
+    (curriculum.main, ["stages=2v2,1v0"], "stages='2v2,1v0'"),
+    (curriculum.main, ["1v1.colour=red"], "unknown key '1v1.colour'"),
+    (evaluate.main, ["format=3v3", "x.msgpack"], "format='3v3'"),
+    (evaluate.main, ["/no/such/file.msgpack"], "does not exist"),
+    (select.main, ["/no/such/run"], "holds no config.json"),
+])
+def test_bad_input_exits_2_with_one_line(main, args, needle, capsys):
+    assert main(args) == 2
+    err = capsys.readouterr().err.strip()
+    assert needle in err and "\n" not in err and "Traceback" not in err
