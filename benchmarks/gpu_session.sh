@@ -32,6 +32,8 @@ case "$1" in
       cp /tmp/cur/$st/$f "$OUT/$st/" 2>/dev/null
     done
     cp /tmp/cur/curriculum.json "$OUT/" 2>/dev/null
+    last=$(ls /tmp/cur/$st/snapshots/*.msgpack 2>/dev/null | tail -1)
+    [ -n "$last" ] && cp "$last" "$OUT/$st/last_snapshot.msgpack"
     ;;
   payoffbench)
     # T=... bash benchmarks/gpu_session.sh payoffbench STAGE [args]: 16 of that stage's snapshots.

@@ -69,7 +69,8 @@ def success_threshold(stage: str, success: np.ndarray, top_fraction: float) -> t
         if best >= 1.0:
             return 1.0, "100 % success"
         return best, f"no agent reached 100 % success: the best rate {best:.3f} is kept"
-    q = float(np.quantile(success, 1.0 - top_fraction, method="lower"))
+    keep = max(1, math.ceil(top_fraction * len(success) - 1e-9))  # the best ceil(f n), ties included
+    q = float(np.sort(success)[::-1][keep - 1])
     return q, f"top {100 * top_fraction:g} % success (>= {q:.3f})"
 
 
