@@ -104,7 +104,7 @@ def run(cfg: TrainConfig, *, max_chunks: int | None = None, log=print) -> dict:
             n = min(snap_iters, total_iters - it)
         t0 = time.time()
         runner, m = trainer.train_chunk(runner, opponents, n)
-        m = {k: float(v) for k, v in jax.device_get(m).items()}
+        m = {k: np.asarray(v).tolist() for k, v in jax.device_get(m).items()}  # /seed keys: a list per seed
         prev, it = it, it + n
         chunks += 1
         wall = time.time() - t0

@@ -33,6 +33,7 @@ class Runner:
     buffers: replay.Buffer  # [S, P]: one per player, learners first
     key: jax.Array  # [S]
     iteration: jax.Array  # i32: iterations done (env steps per seed = iteration * num_envs)
+    returns: jax.Array  # f32[S, E]: the learners' mean reward summed over each current match
 
     def replace(self, **changes) -> "Runner":
         return dataclasses.replace(self, **changes)
@@ -75,7 +76,8 @@ class Trainer:
             return env, learners, buffers, k_run
 
         env, learners, buffers, k_run = jax.jit(jax.vmap(one))(seeds)
-        runner = Runner(env=env, learners=learners, buffers=buffers, key=k_run, iteration=jnp.zeros((), jnp.int32))
+        runner = Runner(env=env, learners=learners, buffers=buffers, key=k_run, iteration=jnp.zeros((), jnp.int32),
+                        returns=jnp.zeros((cfg.num_seeds, cfg.num_envs)))
         # Distinct device buffers for every leaf (targets start equal to the online networks), so
         # that the whole runner can be donated; committed to the device as the chunk's outputs
         # are, so that the second chunk does not compile again.
@@ -162,7 +164,10 @@ class Trainer:
             learners, upd = runner.learners, zero
         done = env.terminated | env.truncated
         home_goal = env.metrics["goals/home"]
+        returns = runner.returns + jnp.mean(env.reward[..., : self.num_learners], axis=-1)
         metrics = {
+            "return_sum/seed": jnp.sum(jnp.where(done, returns, 0.0), axis=1),
+            "episodes/seed": jnp.sum(done.astype(jnp.float32), axis=1),
             "reward": jnp.mean(env.reward[..., : self.num_learners]),
             "episodes": jnp.sum(done.astype(jnp.float32)) / cfg.num_seeds,
             "goals": jnp.sum(home_goal) / cfg.num_seeds,
@@ -170,14 +175,17 @@ class Trainer:
             "nonfinite": jnp.sum(env.metrics["nonfinite"]),
             **upd,
         }
-        runner = runner.replace(learners=learners, key=keys[:, 0], iteration=runner.iteration + 1)
+        runner = runner.replace(learners=learners, key=keys[:, 0], iteration=runner.iteration + 1,
+                                returns=jnp.where(done, 0.0, returns))
         return runner, metrics
 
     def _train_chunk(self, runner: Runner, opponents, n_iters: int):
         def body(r, _):
             return self.iteration(r, opponents)
         runner, metrics = jax.lax.scan(body, runner, None, length=n_iters)
-        return runner, jax.tree.map(jnp.mean, metrics) | {
+        per_seed = {"episode_return/seed": jnp.sum(metrics.pop("return_sum/seed"), 0) / jnp.maximum(
+            jnp.sum(metrics["episodes/seed"], 0), 1.0), "episodes/seed": jnp.sum(metrics.pop("episodes/seed"), 0)}
+        return runner, jax.tree.map(jnp.mean, metrics) | per_seed | {
             "episodes": jnp.sum(metrics["episodes"]), "goals": jnp.sum(metrics["goals"]),
             "nonfinite": jnp.sum(metrics["nonfinite"])}
 
@@ -186,10 +194,9 @@ class Trainer:
         """Deterministic play of n_episodes complete matches per seed, at eval_control_timestep.
 
         actor_params: [S, L, ...] learner actors; opponents: [O, ...] frozen actors. Returns per
-        seed: success rate (a home goal within the time limit), goal difference, mean episode
-        length (control steps) and mean home vel-to-ball."""
+        seed: success_rate (a home goal within the time limit) and every result of
+        mjx_soccer.evaluation.match (goal difference, episode length, each team's statistics)."""
         seeds = jax.tree.leaves(actor_params)[0].shape[0]
         away = None if opponents is None else jax.tree.map(lambda x: jnp.broadcast_to(x, (seeds,) + x.shape), opponents)
         r = self.matches(actor_params, away, key, n_episodes)
-        return {"success_rate": r["success/home"], "goal_diff": r["goal_diff"], "episode_length": r["episode_length"],
-                "vel_to_ball": r["vel_to_ball/home"]}
+        return {"success_rate": r["success/home"], **r}
