@@ -38,6 +38,8 @@ from mjx_soccer.evaluation.selection import payoff_matrix  # noqa: E402
 def population(args):
     if args.pool:
         files = sorted(glob.glob(os.path.join(args.pool, "*.msgpack")))
+        if not files:
+            raise SystemExit(f"error: --pool {args.pool!r} holds no *.msgpack policy files")
         picks = [files[i] for i in np.linspace(0, len(files) - 1, args.agents).round().astype(int)]
         loaded = [load_agents(f) for f in picks]
         params = jax.tree.map(lambda *xs: jnp.concatenate([x[:1] for x in xs]), *[p for p, *_ in loaded])

@@ -102,7 +102,8 @@ def behaviour_figure(rows, path: str, title: str, cfg: PlotConfig) -> str:
         ax.set_title(stat.replace("_", "-"))
         ax.set_xlabel("env steps")
         ax.grid(alpha=0.3)
-    axes.flat[0].legend(fontsize=8)
+    if axes.flat[0].get_legend_handles_labels()[0]:
+        axes.flat[0].legend(fontsize=8)
     fig.suptitle(title)
     fig.tight_layout()
     fig.savefig(path, dpi=cfg.dpi)

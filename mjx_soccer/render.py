@@ -15,7 +15,6 @@ Mesa's EGL (Debian/Ubuntu: libegl1 libgl1-mesa-dri); MUJOCO_GL=osmesa needs libo
 from __future__ import annotations
 
 import dataclasses
-import json
 import os
 import sys
 

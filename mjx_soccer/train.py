@@ -4,6 +4,7 @@ Trains one curriculum stage as one compiled loop and writes a run directory:
 
     config.json          the resolved configuration
     metrics.jsonl        one line per chunk: env steps, steps/s, losses, episodes, evaluation
+    sessions.jsonl       one line per start or resume: time, device, jax version
     checkpoints/<it>/    orbax checkpoints of the whole runner (atomic; the latest kept)
     snapshots/<steps>.msgpack   actor snapshots for agent selection (last 20 % of training)
     final_policy.msgpack the final actors of every seed
@@ -86,6 +87,11 @@ def run(cfg: TrainConfig, *, max_chunks: int | None = None, log=print) -> dict:
     elif os.path.exists(metrics_path):
         os.remove(metrics_path)
 
+    dev = jax.devices()[0]
+    with open(os.path.join(run_dir, "sessions.jsonl"), "a") as f:  # which machine ran which part
+        f.write(json.dumps({"started": time.strftime("%Y-%m-%dT%H:%M:%S%z"), "device": dev.device_kind,
+                            "platform": dev.platform, "jax": jax.__version__,
+                            "from_env_steps": int(runner.iteration) * cfg.num_envs}) + "\n")
     eval_key = jax.random.PRNGKey(cfg.seed + 1_000_003)
     total_iters = cfg.num_iters
     # Chunks are iters_per_chunk long, and snapshot_every long in the last snapshot_fraction of

@@ -43,3 +43,23 @@ def compiled():
         return _CACHE[key]
 
     return get
+
+
+@pytest.fixture(scope="session")
+def smoke_run(tmp_path_factory):
+    """(run_dir, exit code) of `python -m mjx_soccer.train stage=1v0 preset=smoke`, run once."""
+    from mjx_soccer import train
+
+    run_dir = str(tmp_path_factory.mktemp("smoke"))
+    return run_dir, train.main(["stage=1v0", "preset=smoke", f"run_dir={run_dir}"])
+
+
+@pytest.fixture(scope="session")
+def curriculum_run(tmp_path_factory):
+    """(root, summary, log lines) of the whole curriculum at smoke size, run once."""
+    from mjx_soccer import curriculum
+
+    root = str(tmp_path_factory.mktemp("curriculum"))
+    log = []
+    summary = curriculum.run(["preset=smoke", f"root={root}"], log=log.append)
+    return root, summary, log

@@ -15,14 +15,6 @@ from mjx_soccer.evaluation import selection
 from mjx_soccer.evaluation.selection import SelectionConfig
 
 
-@pytest.fixture(scope="session")
-def curriculum_run(tmp_path_factory):
-    root = str(tmp_path_factory.mktemp("curriculum"))
-    log = []
-    summary = curriculum.run(["preset=smoke", f"root={root}"], log=log.append)
-    return root, summary, log
-
-
 def test_curriculum_runs_every_stage_and_selection(curriculum_run):
     root, summary, log = curriculum_run
     assert list(summary) == ["1v0", "1v1", "2v2"]

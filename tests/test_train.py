@@ -17,12 +17,6 @@ from mjx_soccer.config import parse_overrides
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
-@pytest.fixture(scope="module")
-def smoke_run(tmp_path_factory):
-    run_dir = str(tmp_path_factory.mktemp("smoke"))
-    return run_dir, train.main(["stage=1v0", "preset=smoke", f"run_dir={run_dir}"])
-
-
 def test_smoke_run_writes_every_artefact(smoke_run):
     run_dir, code = smoke_run
     assert code == 0

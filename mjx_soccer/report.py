@@ -1,0 +1,133 @@
+"""python -m mjx_soccer.report PATH [out=FILE]
+
+Writes one Markdown report (PATH/report.md by default) of a training run or a curriculum root:
+per stage the configuration, wall-clock, the card(s) it ran on, env steps and steps/s, the final
+success rates per seed, the selection (filter, Pareto front, finalists, Nash ratings, the pick),
+the plots (drawn now with mjx_soccer.plot if missing) and links to videos (render.json and
+*.mp4/*.gif under PATH/videos or the stage directory).
+"""
+
+from __future__ import annotations
+
+import glob
+import json
+import os
+import sys
+
+from mjx_soccer.config import ConfigError, split_pairs
+
+KEY_SETTINGS = ("stage", "num_seeds", "num_envs", "total_steps", "batch_size", "updates_per_iter", "buffer_size",
+                "es", "control_timestep", "eval_control_timestep", "reward", "opponent", "seed")
+
+
+def _load_jsonl(path):
+    if not os.path.exists(path):
+        return []
+    with open(path) as f:
+        return [json.loads(line) for line in f if line.strip()]
+
+
+def _rel(path, base):
+    return os.path.relpath(path, base)
+
+
+def stage_section(run_dir: str, base: str, plots: list[str]) -> list[str]:
+    lines = []
+    with open(os.path.join(run_dir, "config.json")) as f:
+        cfg = json.load(f)
+    rows = _load_jsonl(os.path.join(run_dir, "metrics.jsonl"))
+    sessions = _load_jsonl(os.path.join(run_dir, "sessions.jsonl"))
+    lines.append(f"## Stage {cfg['stage']} (`{_rel(run_dir, base)}`)\n")
+    lines.append("| setting | value |\n|---|---|")
+    lines += [f"| {k} | `{cfg.get(k)}` |" for k in KEY_SETTINGS if k in cfg]
+    lines.append("")
+    if rows:
+        wall = sum(r["wall_s"] for r in rows)
+        last = rows[-1]
+        rate = last["env_steps"] * cfg["num_seeds"] / wall if wall else 0.0
+        cards = sorted({f"{s['device']} ({s['platform']})" for s in sessions}) or ["unknown"]
+        lines.append(f"* env steps per seed: {last['env_steps']:,} of {cfg['total_steps']:,}; training wall-clock "
+                     f"{wall / 60:.1f} min (training chunks, compilation included, evaluation and saving not), {rate:,.0f} env steps/s")
+        lines.append(f"* card: {', '.join(cards)}; jax {sessions[-1]['jax'] if sessions else '?'}; "
+                     f"{len(sessions)} session(s)")
+        evals = [r for r in rows if "eval/success_rate" in r]
+        if evals:
+            e = evals[-1]
+            succ = ", ".join(f"{v:.3f}" for v in e["eval/success_rate"])
+            lines.append(f"* final evaluation at {e['env_steps']:,} steps ({cfg['eval_episodes']} matches per seed): "
+                         f"success rate per seed {succ}; goal difference "
+                         f"{', '.join(f'{v:+.3f}' for v in e.get('eval/goal_diff', []))}; episode length "
+                         f"{', '.join(f'{v:.0f}' for v in e['eval/episode_length'])} steps")
+    sel_path = os.path.join(run_dir, "selection.json")
+    if os.path.exists(sel_path):
+        with open(sel_path) as f:
+            sel = json.load(f)
+        ratings = sorted(zip(sel["ratings"], sel["candidates"]), reverse=True)[:10]
+        lines.append(f"\n### Selection ({sel['format']} payoffs, {sel['wall_s']:.0f} s)\n")
+        lines.append(f"* pool: {len(sel['pool'])} snapshots; filter: {sel['filter']['rule']} -> "
+                     f"{len(sel['filter']['passed'])}; Pareto fronts: {len(sel['pareto'])}; finalists: "
+                     f"{len(sel['finalists'])}; candidates: {len(sel['candidates'])}")
+        lines.append(f"* **selected: {sel['selected']['name']}** (Nash rating {sel['selected']['rating']:+.3f}), "
+                     f"`{_rel(os.path.join(run_dir, sel['selected']['file']), base)}`")
+        lines.append("\n| candidate | Nash rating |\n|---|---|")
+        lines += [f"| {n} | {r:+.3f} |" for r, n in ratings]
+    if plots:
+        lines.append("\n### Plots\n")
+        lines += [f"![{os.path.basename(p)}]({_rel(p, base)})" for p in plots]
+    videos = sorted(glob.glob(os.path.join(run_dir, "**", "*.mp4"), recursive=True) +
+                    glob.glob(os.path.join(run_dir, "**", "*.gif"), recursive=True))
+    if videos:
+        lines.append("\n### Videos\n")
+        lines += [f"* [{_rel(v, base)}]({_rel(v, base)})" for v in videos]
+    lines.append("")
+    return lines
+
+
+def report(path: str, out: str = "") -> str:
+    from mjx_soccer.plot import PlotConfig, plot_dir
+
+    if not os.path.isdir(path):
+        raise ConfigError(f"path {path!r} is not allowed: not a directory")
+    stages = [os.path.join(path, s) for s in ("1v0", "1v1", "2v2") if os.path.exists(os.path.join(path, s, "config.json"))]
+    is_run = os.path.exists(os.path.join(path, "config.json"))
+    if not stages and not is_run:
+        raise ConfigError(f"path {path!r} is not allowed: neither a run directory (config.json) nor a curriculum root")
+    out = out or os.path.join(path, "report.md")
+    base = os.path.dirname(os.path.abspath(out))
+    lines = [f"# mjx_soccer report: `{os.path.abspath(path)}`\n"]
+    summary = os.path.join(path, "curriculum.json")
+    if os.path.exists(summary):
+        with open(summary) as f:
+            cur = json.load(f)
+        lines.append("| stage | env steps | final success (per seed) | selected |\n|---|---|---|---|")
+        for s, v in cur.items():
+            succ = ", ".join(f"{x:.3f}" for x in (v.get("eval") or {}).get("success_rate", []))
+            lines.append(f"| {s} | {v['env_steps']:,} | {succ or '-'} | {v.get('selected', {}).get('name', '-')} |")
+        lines.append("")
+    for run_dir in stages or [path]:
+        plots = plot_dir(run_dir, PlotConfig())
+        lines += stage_section(run_dir, base, plots)
+    from mjx_soccer.checkpoint import write_atomic
+    write_atomic(out, "\n".join(lines).encode())
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    if not argv or any(x in ("-h", "--help") for x in argv):
+        print(__doc__)
+        return 0 if argv else 2
+    paths = [x for x in argv if "=" not in x]
+    try:
+        opts = split_pairs([x for x in argv if "=" in x], ["out"])
+        if len(paths) != 1:
+            raise ConfigError(f"{len(paths)} paths given: name one run directory or curriculum root")
+        print(report(paths[0], opts.get("out", "")))
+    except ConfigError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

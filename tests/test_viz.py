@@ -1,0 +1,103 @@
+"""Videos, plots and reports from real tiny runs' files."""
+
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+
+from mjx_soccer import plot, report
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+# Runs with MUJOCO_GL=egl in a fresh process (the test process imports mujoco with GL disabled).
+RENDER_CHECK = r"""
+import json, sys
+import imageio.v2 as imageio
+import numpy as np
+from mjx_soccer import render
+from mjx_soccer.env import make
+
+out, source = sys.argv[1], sys.argv[2]
+cfg = render.RenderConfig(format="1v1", matches=2, seconds=0.5, width=160, height=120, gif=True, out=out)
+rep = render.render(source, None, cfg, log=lambda *_: None)
+clips = []
+for v in rep["videos"]:
+    frames = imageio.mimread(v["mp4"], memtest=False)
+    clips.append({"frames": len(frames), "shape": list(frames[0].shape), "std": float(np.std(frames[0]))})
+
+# Known positions: home player left, away player right, ball above the centre, on a 22 x 16.5 pitch.
+env = make(1, 1)
+lay = env.layout
+q = env.mj_model.qpos0.copy()
+q[lay.root_qpos[0, 0]], q[lay.root_qpos[0, 1]] = -8.0, -4.0
+q[lay.root_qpos[1, 0]], q[lay.root_qpos[1, 1]] = 8.0, -4.0
+q[lay.ball_qpos:lay.ball_qpos + 3] = (0.0, 5.0, 0.35)
+painter = render.Painter(env, 320, 240, "top")
+img = painter.frame(q, np.array([22.0, 16.5]))
+pix = painter.project(np.array([[-8.0, -4.0, 0.5], [8.0, -4.0, 0.5], [0.0, 5.0, 0.7], [0.0, -12.0, 0.0]]))
+painter.close()
+colours = [img[int(round(r)) - 1:int(round(r)) + 2, int(round(c)) - 1:int(round(c)) + 2].reshape(-1, 3).mean(0).tolist()
+           for c, r in pix]
+print(json.dumps({"clips": clips, "colours": colours, "report": rep}))
+"""
+
+
+def test_rendered_clips_have_the_frames_size_and_colours(curriculum_run, tmp_path):
+    root, _, _ = curriculum_run
+    env = dict(os.environ, MUJOCO_GL="egl", JAX_PLATFORMS="cpu", PYTHONPATH=ROOT)
+    proc = subprocess.run([sys.executable, "-c", RENDER_CHECK, str(tmp_path), os.path.join(root, "1v0")],
+                          env=env, capture_output=True, text=True, timeout=900)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    res = json.loads(proc.stdout.strip().splitlines()[-1])
+    assert [c["frames"] for c in res["clips"]] == [11, 11]  # 0.5 s at 20 frames/s, plus the kick-off
+    assert all(c["shape"] == [120, 160, 3] and c["std"] > 5 for c in res["clips"])
+    assert all(os.path.exists(v["gif"]) for v in res["report"]["videos"])
+    assert os.path.exists(tmp_path / "render.json")
+    home, away, ball, grass = res["colours"]
+    assert home[2] > home[0] + 60 and home[2] > home[1] + 60  # blue
+    assert away[0] > away[1] + 60 and away[0] > away[2] + 60  # red
+    assert max(ball) - min(ball) < 25 and min(ball) > 90  # white under the arena's light: a neutral grey
+    assert grass[1] > grass[0] + 30 and grass[1] > grass[2] + 30  # green
+
+
+def test_plots_from_a_curriculum(curriculum_run, tmp_path):
+    root, _, _ = curriculum_run
+    written = plot.plot_dir(root, plot.PlotConfig(out=str(tmp_path)))
+    names = sorted(os.path.relpath(p, tmp_path) for p in written)
+    assert names == sorted(["1v0/training.png", "1v0/behaviour.png", "1v0/pareto.png", "1v0/payoff.png",
+                            "1v1/training.png", "1v1/behaviour.png", "1v1/pareto.png", "1v1/payoff.png",
+                            "2v2/training.png", "2v2/behaviour.png"])
+    from PIL import Image
+    for p in written:
+        with Image.open(p) as im:
+            assert im.size[0] > 400 and im.size[1] > 300
+            assert len(np.unique(np.asarray(im.convert("L")))) > 20  # drawn, not blank
+
+
+def test_plot_of_an_evaluation_and_bad_paths(curriculum_run, tmp_path, capsys):
+    from mjx_soccer import evaluate
+    root, _, _ = curriculum_run
+    final = os.path.join(root, "1v0", "final_policy.msgpack")
+    out = tmp_path / "ev"
+    assert evaluate.main([final, os.path.join(root, "1v0"), "episodes=2", "slots=8", f"out={out}"]) == 0
+    assert plot.main([str(out)]) == 0
+    assert (out / "plots" / "payoff.png").exists()
+    assert plot.main([str(tmp_path / "nothing")]) == 2
+    assert "not a directory" in capsys.readouterr().err
+
+
+def test_report_names_every_artefact(curriculum_run, tmp_path):
+    root, _, _ = curriculum_run
+    path = report.report(root, str(tmp_path / "report.md"))
+    text = open(path).read()
+    for stage in ("1v0", "1v1", "2v2"):
+        assert f"## Stage {stage}" in text
+        for png in ("training.png", "behaviour.png"):
+            assert f"{stage}/plots/{png}" in text
+    assert "1v0/plots/pareto.png" in text and "1v1/plots/payoff.png" in text
+    sel = json.load(open(os.path.join(root, "1v1", "selection.json")))
+    assert f"selected: {sel['selected']['name']}" in text
+    assert "card: cpu (cpu)" in text
+    assert report.main([str(tmp_path / "missing")]) == 2
