@@ -72,6 +72,12 @@ class TrainConfig:
     opponent: str = ""
     """Frozen opponent of 1v1 and 2v2: a run directory (its selected agent or team) or a policy
     file, FILE@I for agent I of a file with several."""
+    devices: int = 0
+    """Devices the matches and buffers are sharded over (0: all visible); num_envs, batch_size,
+    buffer_size and eval_episodes must be multiples of it."""
+    distributed: bool = False
+    """Call jax.distributed.initialize() first (several hosts: one process per host, coordinator
+    and process ids from the cluster environment or JAX_COORDINATOR_ADDRESS and friends)."""
     iters_per_chunk: int = 50
     """Iterations per compiled chunk: the loop leaves the device only between chunks."""
     eval_episodes: int = 1000
@@ -99,7 +105,7 @@ class TrainConfig:
                      "eval_episodes", "eval_every", "checkpoint_every", "snapshot_every", "keep_checkpoints"):
             if getattr(self, name) < 1:
                 bad(name, "a positive integer")
-        for name in ("updates_per_iter", "random_steps", "learning_starts"):
+        for name in ("updates_per_iter", "random_steps", "learning_starts", "devices"):
             if getattr(self, name) < 0:
                 bad(name, "a non-negative integer")
         if self.batch_size > self.buffer_size:

@@ -23,6 +23,7 @@ import os
 import sys
 import time
 
+from mjx_soccer.cli import command
 from mjx_soccer.config import STAGES, ConfigError, TrainConfig, _load_yaml, build, parse_overrides, split_pairs
 
 ORDER = ("1v0", "1v1", "2v2")
@@ -108,21 +109,11 @@ def run(tokens: list[str], log=print) -> dict:
 
 
 def main(argv: list[str] | None = None) -> int:
-    argv = sys.argv[1:] if argv is None else argv
-    if any(a in ("-h", "--help") for a in argv):
-        print(__doc__)
-        return 0
-    try:
-        parse(argv)
-        from mjx_soccer.runtime import configure_cpu_threads
-        configure_cpu_threads()
-        summary = run(argv)
-    except ConfigError as e:
-        print(f"error: {e}", file=sys.stderr)
-        return 2
-    print(json.dumps({s: v.get("selected", {}).get("name", "trained") for s, v in summary.items()}))
-    return 0
-
+    def body(args):
+        parse(args)
+        summary = run(args)
+        print(json.dumps({s: v.get("selected", {}).get("name", "trained") for s, v in summary.items()}))
+    return command(__doc__, body, argv, needs_args=False)
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -26,7 +26,8 @@ import os
 import sys
 import time
 
-from mjx_soccer.config import ConfigError, build, split_pairs
+from mjx_soccer.cli import command, options, split
+from mjx_soccer.config import ConfigError
 
 
 @dataclasses.dataclass(frozen=True, kw_only=True)
@@ -173,24 +174,12 @@ def evaluate(sources: list[str], cfg: EvaluateConfig, log=print) -> dict:
 
 
 def main(argv: list[str] | None = None) -> int:
-    argv = sys.argv[1:] if argv is None else argv
-    if not argv or any(a in ("-h", "--help") for a in argv):
-        print(__doc__)
-        return 0 if argv else 2
-    sources = [a for a in argv if "=" not in a]
-    tokens = [a for a in argv if "=" in a]
-    try:
+    def body(args):
+        sources, tokens = split(args)
         if not sources:
             raise ConfigError("no SOURCE given: name run directories or policy files to evaluate")
-        cfg = build(EvaluateConfig, split_pairs(tokens, [f.name for f in dataclasses.fields(EvaluateConfig)]))
-        from mjx_soccer.runtime import configure_cpu_threads
-        configure_cpu_threads()
-        evaluate(sources, cfg)
-    except ConfigError as e:
-        print(f"error: {e}", file=sys.stderr)
-        return 2
-    return 0
-
+        evaluate(sources, options(EvaluateConfig, tokens))
+    return command(__doc__, body, argv)
 
 if __name__ == "__main__":
     sys.exit(main())

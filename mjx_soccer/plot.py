@@ -22,7 +22,8 @@ import json
 import os
 import sys
 
-from mjx_soccer.config import ConfigError, build, split_pairs
+from mjx_soccer.cli import command, options, split
+from mjx_soccer.config import ConfigError
 
 BEHAVIOUR = ("vel_to_ball", "teammate_spread_out", "pass", "interception", "pass_10m", "interception_10m")
 
@@ -199,13 +200,9 @@ def plot_dir(path: str, cfg: PlotConfig, out: str | None = None) -> list[str]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    argv = sys.argv[1:] if argv is None else argv
-    if not argv or any(x in ("-h", "--help") for x in argv):
-        print(__doc__)
-        return 0 if argv else 2
-    paths = [x for x in argv if "=" not in x]
-    try:
-        cfg = build(PlotConfig, split_pairs([x for x in argv if "=" in x], [f.name for f in dataclasses.fields(PlotConfig)]))
+    def body(args):
+        paths, tokens = split(args)
+        cfg = options(PlotConfig, tokens)
         if not paths:
             raise ConfigError("no PATH given: name run directories, a curriculum root or evaluate output folders")
         for p in paths:
@@ -213,11 +210,7 @@ def main(argv: list[str] | None = None) -> int:
                 raise ConfigError(f"path {p!r} is not allowed: not a directory")
             for f in plot_dir(p, cfg, cfg.out or None):
                 print(f)
-    except ConfigError as e:
-        print(f"error: {e}", file=sys.stderr)
-        return 2
-    return 0
-
+    return command(__doc__, body, argv)
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -20,7 +20,8 @@ import sys
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
-from mjx_soccer.config import ConfigError, build, split_pairs  # noqa: E402
+from mjx_soccer.cli import command, options, split  # noqa: E402
+from mjx_soccer.config import ConfigError  # noqa: E402
 
 HOME_RGB = (51, 51, 255)
 AWAY_RGB = (255, 51, 51)
@@ -295,26 +296,15 @@ def render(home_spec: str, away_spec: str | None, cfg: RenderConfig, log=print) 
 
 
 def main(argv: list[str] | None = None) -> int:
-    argv = sys.argv[1:] if argv is None else argv
-    if not argv or any(x in ("-h", "--help") for x in argv):
-        print(__doc__)
-        return 0 if argv else 2
-    sources = [x for x in argv if "=" not in x]
-    tokens = [x for x in argv if "=" in x]
-    try:
+    def body(args):
+        sources, tokens = split(args)
         if not 1 <= len(sources) <= 2:
             raise ConfigError(f"{len(sources)} sources given: name HOME and optionally AWAY")
-        cfg = build(RenderConfig, split_pairs(tokens, [f.name for f in dataclasses.fields(RenderConfig)]))
+        cfg = options(RenderConfig, tokens)
         if cfg.format == "1v0" and len(sources) == 2:
             raise ConfigError("format='1v0' is not allowed with an AWAY source: 1v0 has no away team")
-        from mjx_soccer.runtime import configure_cpu_threads
-        configure_cpu_threads()
         render(sources[0], sources[1] if len(sources) == 2 else None, cfg)
-    except ConfigError as e:
-        print(f"error: {e}", file=sys.stderr)
-        return 2
-    return 0
-
+    return command(__doc__, body, argv)
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -14,6 +14,7 @@ import json
 import os
 import sys
 
+from mjx_soccer.cli import command, split
 from mjx_soccer.config import ConfigError, split_pairs
 
 KEY_SETTINGS = ("stage", "num_seeds", "num_envs", "total_steps", "batch_size", "updates_per_iter", "buffer_size",
@@ -113,21 +114,13 @@ def report(path: str, out: str = "") -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    argv = sys.argv[1:] if argv is None else argv
-    if not argv or any(x in ("-h", "--help") for x in argv):
-        print(__doc__)
-        return 0 if argv else 2
-    paths = [x for x in argv if "=" not in x]
-    try:
-        opts = split_pairs([x for x in argv if "=" in x], ["out"])
+    def body(args):
+        paths, tokens = split(args)
+        opts = split_pairs(tokens, ["out"])
         if len(paths) != 1:
             raise ConfigError(f"{len(paths)} paths given: name one run directory or curriculum root")
         print(report(paths[0], opts.get("out", "")))
-    except ConfigError as e:
-        print(f"error: {e}", file=sys.stderr)
-        return 2
-    return 0
-
+    return command(__doc__, body, argv)
 
 if __name__ == "__main__":
     sys.exit(main())

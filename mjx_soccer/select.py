@@ -7,35 +7,28 @@ which `opponent=RUN_DIR` then reads. Keys: the fields of SelectionConfig.
 
 from __future__ import annotations
 
-import dataclasses
 import json
 import os
 import sys
 
-from mjx_soccer.config import ConfigError, build, split_pairs
+from mjx_soccer.cli import command, options
+from mjx_soccer.config import ConfigError
 
 
 def main(argv: list[str] | None = None) -> int:
-    argv = sys.argv[1:] if argv is None else argv
-    if not argv or any(a in ("-h", "--help") for a in argv):
-        print(__doc__)
-        return 0 if argv else 2
-    from mjx_soccer.evaluation.selection import SelectionConfig, select
+    def body(args):
+        from mjx_soccer.evaluation.selection import SelectionConfig, select
 
-    run_dir, tokens = argv[0], argv[1:]
-    try:
+        run_dir, tokens = args[0], args[1:]
         if not os.path.isfile(os.path.join(run_dir, "config.json")):
             raise ConfigError(f"run directory {run_dir!r} is not allowed: it holds no config.json of a training run")
-        cfg = build(SelectionConfig, split_pairs(tokens, [f.name for f in dataclasses.fields(SelectionConfig)]))
-        from mjx_soccer.runtime import configure_cpu_threads
-        configure_cpu_threads()
-        report = select(run_dir, cfg)
-    except (ConfigError, FileNotFoundError, ValueError) as e:
-        print(f"error: {str(e).splitlines()[0]}", file=sys.stderr)
-        return 2
-    print(json.dumps(report["selected"]))
-    return 0
-
+        cfg = options(SelectionConfig, tokens)
+        try:
+            report = select(run_dir, cfg)
+        except (FileNotFoundError, ValueError) as e:
+            raise ConfigError(str(e)) from None
+        print(json.dumps(report["selected"]))
+    return command(__doc__, body, argv)
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -2,7 +2,7 @@
 
 Trains one curriculum stage as one compiled loop and writes a run directory:
 
-    config.json          the resolved configuration
+    config.json          the resolved configuration (layout.json: the device count it runs on)
     metrics.jsonl        one line per chunk: env steps, steps/s, losses, episodes, evaluation
     sessions.jsonl       one line per start or resume: time, device, jax version
     checkpoints/<it>/    orbax checkpoints of the whole runner (atomic; the latest kept)
@@ -19,6 +19,7 @@ import os
 import sys
 import time
 
+from mjx_soccer.cli import command
 from mjx_soccer.config import ConfigError, TrainConfig, from_dict, parse_overrides, to_dict
 
 
@@ -76,7 +77,18 @@ def run(cfg: TrainConfig, *, max_chunks: int | None = None, log=print) -> dict:
     checkpoint.write_json(config_path, to_dict(cfg))
 
     opponents, opponent_net, opponent_names = load_opponents(cfg)
-    trainer = Trainer(cfg, opponent_net)
+    try:
+        trainer = Trainer(cfg, opponent_net)
+    except ValueError as e:  # devices that do not divide the sizes
+        raise ConfigError(str(e)) from None
+    layout_path = os.path.join(run_dir, "layout.json")  # the checkpoint's shapes depend on the device count
+    if os.path.exists(layout_path):
+        with open(layout_path) as f:
+            saved = json.load(f)["devices"]
+        if saved != trainer.num_devices:
+            raise ConfigError(f"run_dir={run_dir!r} was trained on {saved} devices, this machine gives "
+                              f"{trainer.num_devices}: resume with devices={saved}")
+    checkpoint.write_json(layout_path, {"devices": trainer.num_devices})
     runner = trainer.init(jax.random.PRNGKey(cfg.seed))
     mngr = checkpoint.manager(os.path.join(run_dir, "checkpoints"), cfg.keep_checkpoints)
     metrics_path = os.path.join(run_dir, "metrics.jsonl")
@@ -161,22 +173,14 @@ def _truncate_metrics(path: str, upto_env_steps: int) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    argv = sys.argv[1:] if argv is None else argv
-    if any(a in ("-h", "--help") for a in argv):
-        print(__doc__)
-        return 0
-    try:
-        cfg = parse_overrides(argv)
+    def body(args):
+        cfg = parse_overrides(args)
         load_opponents(cfg)  # a bad opponent fails here, before anything is written
-        from mjx_soccer.runtime import configure_cpu_threads
-        configure_cpu_threads()
-        summary = run(cfg)
-    except ConfigError as e:
-        print(f"error: {e}", file=sys.stderr)
-        return 2
-    print(json.dumps({k: v for k, v in summary.items()}, default=str))
-    return 0
-
+        if cfg.distributed:
+            import jax
+            jax.distributed.initialize()
+        print(json.dumps(run(cfg), default=str))
+    return command(__doc__, body, argv, needs_args=False)
 
 if __name__ == "__main__":
     sys.exit(main())

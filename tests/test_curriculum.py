@@ -68,11 +68,11 @@ def test_frozen_opponents_act_deterministically_and_never_change(curriculum_run)
             np.testing.assert_array_equal(np.asarray(a), b)
         # Every stored opponent action is the frozen actor's output on its view of the stored obs.
         L, O = cfg.teams
-        bufs = runner.buffers.data
-        n = int(runner.buffers.size[0, L])
-        obs = jnp.stack([bufs.obs[0, L + o, :n] for o in range(O)], axis=1)  # [n, O, D]
+        bufs = runner.buffers.data  # [devices, seeds, players, capacity per device, ...]
+        n = int(runner.buffers.size[0, 0, L])
+        obs = jnp.stack([bufs.obs[:, 0, L + o, :n] for o in range(O)], axis=-2)  # [devices, n, O, D]
         want = team_actions(net, opponents, obs, n_opponents=L, n_teammates=O - 1)
-        got = jnp.stack([bufs.action[0, L + o, :n] for o in range(O)], axis=1)
+        got = jnp.stack([bufs.action[:, 0, L + o, :n] for o in range(O)], axis=-2)
         np.testing.assert_allclose(np.asarray(got), np.asarray(want), atol=1e-5)
 
 

@@ -96,15 +96,14 @@ def test_killed_run_resumes_from_its_last_checkpoint(tmp_path):
 
 
 def test_scan_matches_a_python_loop_of_iterations():
-    """train_chunk's lax.scan over 2 iterations equals calling the real iteration twice."""
+    """train_chunk's lax.scan over 2 iterations equals running one iteration twice."""
     from mjx_soccer.training.loop import Trainer
 
     cfg = parse_overrides(["stage=1v0", "preset=smoke", "random_steps=8", "learning_starts=8"])
     trainer = Trainer(cfg)
-    step = jax.jit(trainer.iteration)
     a = trainer.init(jax.random.PRNGKey(5))
     for _ in range(2):
-        a, _ = step(a)
+        a, _ = trainer.step(a, None)
     b, _ = trainer.train_chunk(trainer.init(jax.random.PRNGKey(5)), None, 2)
     assert int(a.iteration) == int(b.iteration) == 2
     for x, y in zip(jax.tree.leaves(a.learners), jax.tree.leaves(b.learners)):
@@ -121,8 +120,10 @@ def test_seeds_train_side_by_side_independently():
     leaves = jax.tree.leaves(r.learners.actor)
     assert all(x.shape[:2] == (2, 1) for x in leaves)
     assert any(not np.allclose(x[0], x[1]) for x in leaves)  # per-seed initialisation
-    assert not np.allclose(np.asarray(r.env.data.qpos[0]), np.asarray(r.env.data.qpos[1]))  # per-seed kick-offs
+    qpos = np.asarray(r.env.data.qpos)  # [devices, seeds, matches per device, nq]
+    assert not np.allclose(qpos[:, 0], qpos[:, 1])  # per-seed kick-offs
     r, m = trainer.train_chunk(r, None, 3)
-    assert list(np.asarray(r.buffers.size[:, 0])) == [24, 24]
-    obs = np.asarray(r.buffers.data.obs[:, 0, :24])
+    per_device = 3 * cfg.num_envs // trainer.num_devices
+    assert np.asarray(r.buffers.size[:, :, 0]).tolist() == [[per_device] * 2] * trainer.num_devices
+    obs = np.asarray(r.buffers.data.obs[0, :, 0, :per_device])
     assert not np.allclose(obs[0], obs[1]) and np.isfinite(float(m["critic_loss"]))

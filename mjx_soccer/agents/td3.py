@@ -68,8 +68,10 @@ class TD3State:
 class TD3:
     """Networks and optimisers of one learner; methods are pure (jit and vmap them)."""
 
-    def __init__(self, net: NetworkConfig, cfg: TD3Config):
-        self.net, self.cfg = net, cfg
+    def __init__(self, net: NetworkConfig, cfg: TD3Config, axis_name: str | None = None):
+        """axis_name: average gradients over this mapped axis (data-parallel devices) before
+        every optimiser step, so that replicated parameters stay identical."""
+        self.net, self.cfg, self.axis_name = net, cfg, axis_name
         self.actor_net, self.critic_net = Actor(net), TwinCritic(net)
         self.actor_tx, self.critic_tx = optax.adam(cfg.actor_lr), optax.adam(cfg.critic_lr)
 
@@ -78,6 +80,9 @@ class TD3:
         return TD3State(actor=actor, critic=critic, target_actor=actor, target_critic=critic,
                         actor_opt=self.actor_tx.init(actor), critic_opt=self.critic_tx.init(critic),
                         step=jnp.zeros((), jnp.int32))
+
+    def _average(self, grads):
+        return grads if self.axis_name is None else jax.lax.pmean(grads, self.axis_name)
 
     def act(self, actor_params, obs: jax.Array) -> jax.Array:
         return self.actor_net.apply({"params": actor_params}, obs)
@@ -110,6 +115,7 @@ class TD3:
             return jnp.mean(jnp.sum((q - y[None]) ** 2, axis=0)), q
 
         (c_loss, q), grads = jax.value_and_grad(critic_loss, has_aux=True)(state.critic)
+        grads = self._average(grads)
         updates, critic_opt = self.critic_tx.update(grads, state.critic_opt, state.critic)
         critic = optax.apply_updates(state.critic, updates)
         state = state.replace(critic=critic, critic_opt=critic_opt, step=state.step + 1)
@@ -119,6 +125,7 @@ class TD3:
                 a = self.act(params, batch.obs)
                 return -jnp.mean(self.critic_net.apply({"params": s.critic}, batch.obs, a)[0])
             a_loss, g = jax.value_and_grad(actor_loss)(s.actor)
+            g = self._average(g)
             upd, actor_opt = self.actor_tx.update(g, s.actor_opt, s.actor)
             actor = optax.apply_updates(s.actor, upd)
             tau = self.cfg.tau

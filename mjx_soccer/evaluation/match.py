@@ -41,7 +41,7 @@ class Matches:
         self.env = SoccerEnv(env_cfg)
         self.home_net, self.away_net = home_net, away_net
         self.slots = slots
-        self._play = jax.jit(self._play_impl, static_argnums=(3, 4))
+        self._play = jax.jit(self.play, static_argnums=(3, 4))
 
     def slots_per_pairing(self, pairings: int, episodes: int) -> int:
         return max(1, min(episodes, math.ceil(self.slots / pairings)))
@@ -66,7 +66,8 @@ class Matches:
                                        n_teammates=cfg.away - 1))(away, obs[:, :, cfg.home:])
         return jnp.concatenate([h, a], axis=2)
 
-    def _play_impl(self, home, away, key, episodes: int, k: int):
+    def play(self, home, away, key, episodes: int, k: int):
+        """The matches as a traceable function (k slots per pairing), for use inside other programs."""
         env = self.env
         pairings = jax.tree.leaves(home)[0].shape[0]
         state = jax.vmap(jax.vmap(env.reset))(jax.random.split(key, (pairings, k)))

@@ -6,13 +6,25 @@ architecture, `opponent_net`, each reading its part of the match observation), w
 to that player's ring buffer, and runs `updates_per_iter` TD3 updates per learner (after
 `learning_starts`). Seeds sit on a leading axis [S], learners on [L] after it: each seed has its
 own learners, buffers and keys. The loop leaves the device only between chunks.
+
+Data parallel over `cfg.devices` devices (jax.shard_map over a 1-D mesh, axis "d"): the matches,
+their returns and the replay buffers carry a leading device axis [D] and are sharded on it, so each
+device steps num_envs / D matches into its own buffers of buffer_size / D; the learners, the seed
+keys and the iteration counter are replicated. Each device samples batch_size / D transitions
+from its own buffers, gradients are averaged across devices (lax.pmean), so the replicated
+parameters stay identical; per-device keys are fold_in(key, device index), never copies.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import functools
+
 import jax
 import jax.numpy as jnp
+import numpy as np
+from jax.sharding import Mesh, NamedSharding
+from jax.sharding import PartitionSpec as P
 
 from mjx_soccer.agents import replay
 from mjx_soccer.agents.networks import NetworkConfig, init_params
@@ -28,23 +40,47 @@ from mjx_soccer.evaluation.match import Matches
 class Runner:
     """Everything a run carries on the device (checkpointed whole)."""
 
-    env: EnvState  # [S, E]
-    learners: TD3State  # [S, L]
-    buffers: replay.Buffer  # [S, P]: one per player, learners first
-    key: jax.Array  # [S]
+    env: EnvState  # [D, S, E / D]: sharded over devices
+    learners: TD3State  # [S, L]: replicated
+    buffers: replay.Buffer  # [D, S, P]: one per player (learners first) and device, sharded
+    key: jax.Array  # [S]: replicated
     iteration: jax.Array  # i32: iterations done (env steps per seed = iteration * num_envs)
-    returns: jax.Array  # f32[S, E]: the learners' mean reward summed over each current match
+    returns: jax.Array  # f32[D, S, E / D]: the learners' mean reward summed over each current match
 
     def replace(self, **changes) -> "Runner":
         return dataclasses.replace(self, **changes)
 
 
+AXIS = "d"  # the device axis of the mesh
+_SHARDED = ("env", "buffers", "returns")  # Runner fields with a leading device axis
+
+
+def _spec(runner_like) -> "Runner":
+    """The PartitionSpec of every Runner leaf: P(AXIS) for the sharded fields, P() otherwise."""
+    return Runner(**{f.name: jax.tree.map(lambda _, n=f.name: P(AXIS) if n in _SHARDED else P(),
+                                          getattr(runner_like, f.name)) for f in dataclasses.fields(Runner)})
+
+
+
+def _is_spec(x) -> bool:
+    return isinstance(x, P)
+
+
+def _device_key(key: jax.Array) -> jax.Array:
+    """A key of this device: fold_in(key, device index) inside the sharded loop."""
+    return jax.random.fold_in(key, jax.lax.axis_index(AXIS))
+
+
 class Trainer:
     """The static parts of a run: env, networks and the compiled functions built from them."""
 
-    def __init__(self, cfg: TrainConfig, opponent_net: NetworkConfig | None = None):
+    def __init__(self, cfg: TrainConfig, opponent_net: NetworkConfig | None = None, simulate_devices: bool = False):
         """opponent_net: the frozen opponents' architecture (default: the previous stage's, with
-        cfg's layer sizes: a 1v0 network in 1v1, a 1v1 network in 2v2)."""
+        cfg's layer sizes: a 1v0 network in 1v1, a 1v1 network in 2v2).
+
+        simulate_devices: run the cfg.devices shares on the first device as a vmap over the
+        device axis (the same program, keys and collectives as shard_map): the single-device
+        run of the same total batch that sharded training must match."""
         self.cfg = cfg
         self.env = SoccerEnv(cfg.env_config())
         home, away = cfg.teams
@@ -55,34 +91,80 @@ class Trainer:
             opponent_net = NetworkConfig(head_sizes=cfg.head_sizes, trunk_sizes=cfg.trunk_sizes,
                                          n_opponents=away - 1, n_teammates=0)
         self.opponent_net = opponent_net
-        self.agent = TD3(self.net, cfg.td3_config())
+        visible = jax.devices()
+        self.num_devices = cfg.devices or len(visible)
+        if self.num_devices > len(visible):
+            raise ValueError(f"devices={cfg.devices} is not allowed: {len(visible)} devices are visible")
+        for name in ("num_envs", "batch_size", "buffer_size", "eval_episodes"):
+            if getattr(cfg, name) % self.num_devices:
+                raise ValueError(f"{name}={getattr(cfg, name)} is not allowed with {self.num_devices} devices: "
+                                 f"a multiple of {self.num_devices} (each device takes an equal share)")
+        self.simulate_devices = simulate_devices
+        self.mesh = Mesh(np.array(visible[:1] if simulate_devices else visible[:self.num_devices]), (AXIS,))
+        self.local_envs = cfg.num_envs // self.num_devices
+        self.agent = TD3(self.net, cfg.td3_config(), axis_name=AXIS)
         self.matches = Matches(cfg.env_config(control_timestep=cfg.eval_control_timestep), self.net, opponent_net)
         self.train_chunk = jax.jit(self._train_chunk, static_argnums=2, donate_argnums=0)
+        self.step = jax.jit(functools.partial(self._train_chunk, n_iters=1))
+        self._evaluate = jax.jit(self._evaluate_impl, static_argnums=2)
 
     # Initial state.
     def init(self, key: jax.Array) -> Runner:
-        cfg = self.cfg
+        cfg, D = self.cfg, self.num_devices
         seeds = jax.vmap(lambda s: jax.random.fold_in(key, s))(jnp.arange(cfg.num_seeds))
 
         def one(k):
             k_env, k_learn, k_run = jax.random.split(k, 3)
-            env = jax.vmap(self.env.reset)(jax.random.split(k_env, cfg.num_envs))
             learners = jax.vmap(self.agent.init)(jax.random.split(k_learn, self.num_learners))
+            return learners, k_run, jax.random.split(k_env, D)  # env keys: one per device
+
+        def shard(k_env):  # one device's matches and buffers of one seed
+            env = jax.vmap(self.env.reset)(jax.random.split(k_env, self.local_envs))
             d, a = self.env.observation_size, self.env.action_size
             example = Transition(obs=jnp.zeros(d), action=jnp.zeros(a), reward=jnp.zeros(()),
                                  next_obs=jnp.zeros(d), terminated=jnp.zeros((), bool))
-            buf = replay.init_buffer(cfg.buffer_size, example)
-            buffers = jax.tree.map(lambda x: jnp.broadcast_to(x, (self.env.num_players,) + x.shape), buf)
-            return env, learners, buffers, k_run
+            buf = replay.init_buffer(cfg.buffer_size // D, example)
+            return env, jax.tree.map(lambda x: jnp.broadcast_to(x, (self.env.num_players,) + x.shape), buf)
 
-        env, learners, buffers, k_run = jax.jit(jax.vmap(one))(seeds)
-        runner = Runner(env=env, learners=learners, buffers=buffers, key=k_run, iteration=jnp.zeros((), jnp.int32),
-                        returns=jnp.zeros((cfg.num_seeds, cfg.num_envs)))
+        def build(seeds):
+            learners, k_run, k_env = jax.vmap(one)(seeds)  # k_env: [S, D]
+            env, buffers = jax.vmap(jax.vmap(shard))(jnp.swapaxes(k_env, 0, 1))  # [D, S, ...]
+            return Runner(env=env, learners=learners, buffers=buffers, key=k_run,
+                          iteration=jnp.zeros((), jnp.int32), returns=jnp.zeros((D, cfg.num_seeds, self.local_envs)))
+
+        # Built directly into the mesh's shardings (on several hosts each process computes only
+        # its own devices' shares).
+        runner = jax.jit(build, out_shardings=self.shardings(jax.eval_shape(build, seeds)))(seeds)
         # Distinct device buffers for every leaf (targets start equal to the online networks), so
-        # that the whole runner can be donated; committed to the device as the chunk's outputs
-        # are, so that the second chunk does not compile again.
+        # that the whole runner can be donated; placed with the shardings the chunk's outputs have,
+        # so that the second chunk does not compile again.
         runner = jax.tree.map(lambda x: jnp.array(x, copy=True), runner)
-        return jax.device_put(runner, jax.devices()[0])
+        return jax.device_put(runner, self.shardings(runner))
+
+    def shardings(self, runner: Runner) -> Runner:
+        """NamedShardings of the runner's leaves on this trainer's mesh."""
+        if self.simulate_devices:
+            return jax.tree.map(lambda _: NamedSharding(self.mesh, P()), runner)
+        return jax.tree.map(lambda s: NamedSharding(self.mesh, s), _spec(runner), is_leaf=_is_spec)
+
+    def _on_devices(self, fn, args: tuple, in_specs: tuple, out_specs):
+        """fn(*args) on every device's share. fn sees one device's share (sharded leaves without
+        their device axis) and may use collectives over AXIS. in_specs/out_specs: P(AXIS) for
+        sharded leaves, P() for replicated ones (out_specs may be a prefix)."""
+        if self.simulate_devices:
+            axes = lambda specs: jax.tree.map(lambda s: 0 if s == P(AXIS) else None, specs, is_leaf=_is_spec)  # noqa: E731
+            return jax.vmap(fn, in_axes=axes(in_specs), out_axes=axes(out_specs), axis_name=AXIS,
+                            axis_size=self.num_devices)(*args)
+
+        def block(*a):
+            a = jax.tree.map(lambda sp, x: x[0] if sp == P(AXIS) else x, in_specs, a, is_leaf=_is_spec)
+            out = fn(*a)
+            return jax.tree.map(lambda sp, x: x[None] if sp == P(AXIS) else x, out_specs, out, is_leaf=_is_spec)
+
+        # check_vma=False: MJX's solver is not annotated for shard_map's replication checks; the
+        # learners stay replicated because every gradient is averaged over the device axis (the
+        # simulated run, a vmap, refuses any replicated output that varies over devices).
+        return jax.shard_map(block, mesh=self.mesh, in_specs=in_specs, out_specs=out_specs, check_vma=False)(*args)
 
     def random_opponents(self, key: jax.Array):
         """[O, ...] frozen opponent actors of opponent_net with fresh random weights (benchmarks, tests)."""
@@ -105,7 +187,7 @@ class Trainer:
             uniform = jax.random.uniform(k_uniform, noisy.shape, minval=-1.0, maxval=1.0)
             return jnp.where(warm, uniform, noisy)
 
-        acts = jax.vmap(one_seed)(runner.learners.actor, obs, keys)
+        acts = jax.vmap(one_seed)(runner.learners.actor, obs, jax.vmap(_device_key)(keys))
         if self.num_opponents:
             opp = team_actions(self.opponent_net, opponents, obs[:, :, L:], n_opponents=L,
                                n_teammates=self.num_opponents - 1)
@@ -131,7 +213,7 @@ class Trainer:
                 new, metrics = [], []
                 for l in range(L):
                     bufs = [jax.tree.map(lambda x, i=i: x[i], buffers) for i in sources[l]]
-                    batch = replay.sample_shared(bufs, ks[2 * l], cfg.batch_size)
+                    batch = replay.sample_shared(bufs, ks[2 * l], cfg.batch_size // self.num_devices)
                     state_l = jax.tree.map(lambda x, l=l: x[l], learners)
                     s, m = self.agent.update(state_l, batch, ks[2 * l + 1])
                     new.append(s)
@@ -141,10 +223,12 @@ class Trainer:
 
             return jax.lax.scan(one_update, learners, jax.random.split(k, cfg.updates_per_iter))
 
-        learners, metrics = jax.vmap(one_seed)(runner.learners, runner.buffers, keys)
-        return learners, jax.tree.map(jnp.mean, metrics)
+        learners, metrics = jax.vmap(one_seed)(runner.learners, runner.buffers, jax.vmap(_device_key)(keys))
+        return learners, jax.tree.map(lambda m: jax.lax.pmean(jnp.mean(m), AXIS), metrics)
 
     def iteration(self, runner: Runner, opponents=None) -> tuple[Runner, dict]:
+        """One iteration on one device's share (inside the sharded loop: env and buffers without
+        the device axis). Metrics are already reduced over devices."""
         cfg = self.cfg
         keys = jax.vmap(lambda k: jax.random.split(k, 3))(runner.key)  # [S, 3]: next, act, update
         actions = self._actions(runner, keys[:, 1], opponents)
@@ -165,14 +249,15 @@ class Trainer:
         done = env.terminated | env.truncated
         home_goal = env.metrics["goals/home"]
         returns = runner.returns + jnp.mean(env.reward[..., : self.num_learners], axis=-1)
+        psum, pmean = functools.partial(jax.lax.psum, axis_name=AXIS), functools.partial(jax.lax.pmean, axis_name=AXIS)
         metrics = {
-            "return_sum/seed": jnp.sum(jnp.where(done, returns, 0.0), axis=1),
-            "episodes/seed": jnp.sum(done.astype(jnp.float32), axis=1),
-            "reward": jnp.mean(env.reward[..., : self.num_learners]),
-            "episodes": jnp.sum(done.astype(jnp.float32)) / cfg.num_seeds,
-            "goals": jnp.sum(home_goal) / cfg.num_seeds,
-            "vel_to_ball": jnp.mean(env.metrics["vel_to_ball/home"]),
-            "nonfinite": jnp.sum(env.metrics["nonfinite"]),
+            "return_sum/seed": psum(jnp.sum(jnp.where(done, returns, 0.0), axis=1)),
+            "episodes/seed": psum(jnp.sum(done.astype(jnp.float32), axis=1)),
+            "reward": pmean(jnp.mean(env.reward[..., : self.num_learners])),
+            "episodes": psum(jnp.sum(done.astype(jnp.float32))) / cfg.num_seeds,
+            "goals": psum(jnp.sum(home_goal)) / cfg.num_seeds,
+            "vel_to_ball": pmean(jnp.mean(env.metrics["vel_to_ball/home"])),
+            "nonfinite": psum(jnp.sum(env.metrics["nonfinite"])),
             **upd,
         }
         runner = runner.replace(learners=learners, key=keys[:, 0], iteration=runner.iteration + 1,
@@ -180,6 +265,12 @@ class Trainer:
         return runner, metrics
 
     def _train_chunk(self, runner: Runner, opponents, n_iters: int):
+        """n_iters iterations on every device (shard_map over the mesh); metrics reduced."""
+        spec = _spec(runner)
+        return self._on_devices(lambda r, opp: self._scan(r, opp, n_iters), (runner, opponents),
+                                (spec, jax.tree.map(lambda _: P(), opponents)), (spec, P()))
+
+    def _scan(self, runner: Runner, opponents, n_iters: int):
         def body(r, _):
             return self.iteration(r, opponents)
         runner, metrics = jax.lax.scan(body, runner, None, length=n_iters)
@@ -196,7 +287,20 @@ class Trainer:
         actor_params: [S, L, ...] learner actors; opponents: [O, ...] frozen actors. Returns per
         seed: success_rate (a home goal within the time limit) and every result of
         mjx_soccer.evaluation.match (goal difference, episode length, each team's statistics)."""
+        return self._evaluate(actor_params, key, n_episodes, opponents)
+
+    def _evaluate_impl(self, actor_params, key, n_episodes: int, opponents):
+        """Each device plays n_episodes / D matches per seed with its own key; means over devices."""
         seeds = jax.tree.leaves(actor_params)[0].shape[0]
         away = None if opponents is None else jax.tree.map(lambda x: jnp.broadcast_to(x, (seeds,) + x.shape), opponents)
-        r = self.matches(actor_params, away, key, n_episodes)
+        local = n_episodes // self.num_devices
+        slots = self.matches.slots_per_pairing(seeds, local)
+
+        def per_device(params, away, key):
+            r = self.matches.play(params, away, _device_key(key), local, slots)
+            return jax.tree.map(lambda v: jax.lax.pmean(v, AXIS), r)
+
+        args = (actor_params, away, key)
+        r = self._on_devices(per_device, args, jax.tree.map(lambda _: P(), args), P())
+        r["episodes"] = r["episodes"] * self.num_devices
         return {"success_rate": r["success/home"], **r}
