@@ -115,5 +115,6 @@ def main(argv: list[str] | None = None) -> int:
         print(json.dumps({s: v.get("selected", {}).get("name", "trained") for s, v in summary.items()}))
     return command(__doc__, body, argv, needs_args=False)
 
+
 if __name__ == "__main__":
     sys.exit(main())

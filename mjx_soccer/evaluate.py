@@ -181,5 +181,6 @@ def main(argv: list[str] | None = None) -> int:
         evaluate(sources, options(EvaluateConfig, tokens))
     return command(__doc__, body, argv)
 
+
 if __name__ == "__main__":
     sys.exit(main())

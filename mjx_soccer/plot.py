@@ -212,5 +212,6 @@ def main(argv: list[str] | None = None) -> int:
                 print(f)
     return command(__doc__, body, argv)
 
+
 if __name__ == "__main__":
     sys.exit(main())

@@ -306,5 +306,6 @@ def main(argv: list[str] | None = None) -> int:
         render(sources[0], sources[1] if len(sources) == 2 else None, cfg)
     return command(__doc__, body, argv)
 
+
 if __name__ == "__main__":
     sys.exit(main())

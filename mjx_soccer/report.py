@@ -122,5 +122,6 @@ def main(argv: list[str] | None = None) -> int:
         print(report(paths[0], opts.get("out", "")))
     return command(__doc__, body, argv)
 
+
 if __name__ == "__main__":
     sys.exit(main())

@@ -30,5 +30,6 @@ def main(argv: list[str] | None = None) -> int:
         print(json.dumps(report["selected"]))
     return command(__doc__, body, argv)
 
+
 if __name__ == "__main__":
     sys.exit(main())

@@ -182,5 +182,6 @@ def main(argv: list[str] | None = None) -> int:
         print(json.dumps(run(cfg), default=str))
     return command(__doc__, body, argv, needs_args=False)
 
+
 if __name__ == "__main__":
     sys.exit(main())

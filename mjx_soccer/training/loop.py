@@ -2,8 +2,8 @@
 
 One iteration steps every parallel match once with the learners' noisy actions (uniform random
 during warm-up) and the frozen opponents' deterministic actions (actors of the previous stage's
-architecture, `opponent_net`, each reading its part of the match observation), writes every player's transition
-to that player's ring buffer, and runs `updates_per_iter` TD3 updates per learner (after
+architecture, `opponent_net`, each reading its part of the match observation), writes every
+player's transition to that player's ring buffer, and runs `updates_per_iter` TD3 updates per learner (after
 `learning_starts`). Seeds sit on a leading axis [S], learners on [L] after it: each seed has its
 own learners, buffers and keys. The loop leaves the device only between chunks.
 
@@ -59,7 +59,6 @@ def _spec(runner_like) -> "Runner":
     """The PartitionSpec of every Runner leaf: P(AXIS) for the sharded fields, P() otherwise."""
     return Runner(**{f.name: jax.tree.map(lambda _, n=f.name: P(AXIS) if n in _SHARDED else P(),
                                           getattr(runner_like, f.name)) for f in dataclasses.fields(Runner)})
-
 
 
 def _is_spec(x) -> bool:
@@ -197,8 +196,8 @@ class Trainer:
     def es_sources(self) -> list[list[int]]:
         """For each learner, the buffers its batches draw from: its own, then (with experience
         sharing) every frozen opponent's, floor(batch / n) transitions from each."""
-        L, P = self.num_learners, self.env.num_players
-        return [[l] + (list(range(L, P)) if self.cfg.es else []) for l in range(L)]
+        L, players = self.num_learners, self.env.num_players
+        return [[l] + (list(range(L, players)) if self.cfg.es else []) for l in range(L)]
 
     def _update_learners(self, runner: Runner, keys):
         """updates_per_iter TD3 updates for every seed and learner (ES batches where switched on).
