@@ -15,6 +15,7 @@ from mjx_soccer.evaluation import selection
 from mjx_soccer.evaluation.selection import SelectionConfig
 
 
+@pytest.mark.slow
 def test_curriculum_runs_every_stage_and_selection(curriculum_run):
     root, summary, log = curriculum_run
     assert list(summary) == ["1v0", "1v1", "2v2"]
@@ -42,6 +43,7 @@ def test_curriculum_runs_every_stage_and_selection(curriculum_run):
     assert any("selected" in line for line in log)
 
 
+@pytest.mark.slow
 def test_curriculum_rerun_keeps_finished_stages(curriculum_run):
     root, summary, _ = curriculum_run
     before = os.path.getmtime(os.path.join(root, "1v0", "selected.msgpack"))
@@ -52,6 +54,7 @@ def test_curriculum_rerun_keeps_finished_stages(curriculum_run):
     assert sum("kept the earlier selection" in line for line in log) == 2
 
 
+@pytest.mark.slow
 def test_frozen_opponents_act_deterministically_and_never_change(curriculum_run):
     from mjx_soccer.training.loop import Trainer
 
@@ -129,6 +132,7 @@ def test_selection_on_a_synthetic_population_matches_a_hand_calculation():
     assert s["passed"] == [1, 2] and "no agent reached 100 %" in s["rule"]
 
 
+@pytest.mark.slow
 def test_evaluate_writes_payoffs_ratings_and_metrics(curriculum_run, tmp_path):
     root, _, _ = curriculum_run
     out = tmp_path / "eval"

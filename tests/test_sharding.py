@@ -23,6 +23,7 @@ def two_runs():
     return runs
 
 
+@pytest.mark.slow
 def test_matches_and_buffers_are_sharded_and_learners_replicated(two_runs):
     trainer, runner, metrics, _ = two_runs[False]
     assert trainer.num_devices == 2
@@ -40,6 +41,7 @@ def test_matches_and_buffers_are_sharded_and_learners_replicated(two_runs):
     assert np.isfinite(float(metrics["critic_loss"])) and float(metrics["critic_loss"]) > 0
 
 
+@pytest.mark.slow
 def test_sharded_training_matches_the_single_device_run_of_the_same_total_batch(two_runs):
     _, sharded, m_sharded, ev_sharded = two_runs[False]
     _, single, m_single, ev_single = two_runs[True]

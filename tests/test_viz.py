@@ -6,6 +6,7 @@ import subprocess
 import sys
 
 import numpy as np
+import pytest
 
 from mjx_soccer import plot, report
 
@@ -44,6 +45,7 @@ print(json.dumps({"clips": clips, "colours": colours, "report": rep}))
 """
 
 
+@pytest.mark.slow
 def test_rendered_clips_have_the_frames_size_and_colours(curriculum_run, tmp_path):
     root, _, _ = curriculum_run
     env = dict(os.environ, MUJOCO_GL="egl", JAX_PLATFORMS="cpu", PYTHONPATH=ROOT)
@@ -62,6 +64,7 @@ def test_rendered_clips_have_the_frames_size_and_colours(curriculum_run, tmp_pat
     assert grass[1] > grass[0] + 30 and grass[1] > grass[2] + 30  # green
 
 
+@pytest.mark.slow
 def test_plots_from_a_curriculum(curriculum_run, tmp_path):
     root, _, _ = curriculum_run
     written = plot.plot_dir(root, plot.PlotConfig(out=str(tmp_path)))
@@ -76,6 +79,7 @@ def test_plots_from_a_curriculum(curriculum_run, tmp_path):
             assert len(np.unique(np.asarray(im.convert("L")))) > 20  # drawn, not blank
 
 
+@pytest.mark.slow
 def test_plot_of_an_evaluation_and_bad_paths(curriculum_run, tmp_path, capsys):
     from mjx_soccer import evaluate
     root, _, _ = curriculum_run
@@ -88,6 +92,7 @@ def test_plot_of_an_evaluation_and_bad_paths(curriculum_run, tmp_path, capsys):
     assert "not a directory" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_report_names_every_artefact(curriculum_run, tmp_path):
     root, _, _ = curriculum_run
     path = report.report(root, str(tmp_path / "report.md"))
