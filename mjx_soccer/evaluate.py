@@ -63,20 +63,15 @@ def population(sources: list[str], cfg: EvaluateConfig):
     import jax
     import jax.numpy as jnp
 
-    from mjx_soccer.agents.policy import load_agents, resolve
+    from mjx_soccer.agents.policy import load_spec
 
     parts, names, groups, net = [], [], [], None
     for spec in sources:
-        path, _, pick = spec.partition("@")
         try:
-            params, n, _, agent_names = load_agents(resolve(path))
+            params, n, _, agent_names = load_spec(spec)
         except (OSError, ValueError, KeyError) as e:
             raise ConfigError(f"source {spec!r} is not allowed: {str(e).splitlines()[0]}") from None
-        if pick:
-            if not pick.isdigit() or int(pick) >= len(agent_names):
-                raise ConfigError(f"source {spec!r} is not allowed: the index after @ must be below {len(agent_names)}")
-            params = jax.tree.map(lambda x, i=int(pick): x[i:i + 1], params)
-            agent_names = [agent_names[int(pick)]]
+        path = spec.partition("@")[0]
         if net is not None and n != net:
             raise ConfigError(f"source {spec!r} is not allowed: its network ({n}) differs from the first source's "
                               f"({net}); evaluate one architecture at a time")

@@ -106,12 +106,10 @@ def resolve(spec: str) -> str:
     return spec
 
 
-def load_team(spec: str, size: int):
-    """(params [size, ...], NetworkConfig, names) for a frozen team of `size` from an opponent spec.
-
-    `spec` is a run directory (its selected agent or team), a policy file, or FILE@I to take agent I
-    of a file with several (a run's final_policy.msgpack@3: seed 3). A single agent fills a team
-    of two by playing both positions."""
+def load_spec(spec: str):
+    """(params [N, ...], NetworkConfig, meta, names) of a policy spec: a run directory (its
+    selected agent or team), a policy file, or FILE@I for agent I of a file with several (a run's
+    final_policy.msgpack@3: seed 3)."""
     path, _, pick = spec.partition("@")
     params, net, meta, names = load_agents(resolve(path))
     if pick:
@@ -119,6 +117,13 @@ def load_team(spec: str, size: int):
             raise ValueError(f"opponent={spec!r}: the index after @ must be an agent index below {len(names)}")
         i = int(pick)
         params, names = jax.tree.map(lambda x: x[i:i + 1], params), [names[i]]
+    return params, net, meta, names
+
+
+def load_team(spec: str, size: int):
+    """(params [size, ...], NetworkConfig, names) for a frozen team of `size` from a policy spec
+    (load_spec). A single agent fills a team of two by playing both positions."""
+    params, net, _, names = load_spec(spec)
     n = len(names)
     if n == size:
         return params, net, names
