@@ -88,7 +88,6 @@ def run(tokens: list[str], log=print) -> dict:
     for s, cfg in cfgs.items():
         t0 = time.time()
         log(f"== stage {s} -> {cfg.resolved_run_dir}" + (f" (opponent {cfg.opponent})" if cfg.opponent else ""))
-        train_lib.load_opponents(cfg)  # a missing selection fails here with its one-line error
         result = train_lib.run(cfg, log=log)
         entry = {"run_dir": cfg.resolved_run_dir, "env_steps": result["env_steps"]}
         if result["eval"] is not None:  # None when the stage had already finished
@@ -110,8 +109,7 @@ def run(tokens: list[str], log=print) -> dict:
 
 def main(argv: list[str] | None = None) -> int:
     def body(args):
-        parse(args)
-        summary = run(args)
+        summary = run(args)  # parses the arguments before anything is written
         print(json.dumps({s: v.get("selected", {}).get("name", "trained") for s, v in summary.items()}))
     return command(__doc__, body, argv, needs_args=False)
 

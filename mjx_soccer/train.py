@@ -64,6 +64,7 @@ def run(cfg: TrainConfig, *, max_chunks: int | None = None, log=print) -> dict:
     from mjx_soccer import checkpoint
     from mjx_soccer.training.loop import Trainer
 
+    opponents, opponent_net, opponent_names = load_opponents(cfg)  # a bad opponent fails before any write
     run_dir = cfg.resolved_run_dir
     os.makedirs(run_dir, exist_ok=True)
     config_path = os.path.join(run_dir, "config.json")
@@ -76,7 +77,6 @@ def run(cfg: TrainConfig, *, max_chunks: int | None = None, log=print) -> dict:
                               f"use the same settings to resume or another run_dir")
     checkpoint.write_json(config_path, to_dict(cfg))
 
-    opponents, opponent_net, opponent_names = load_opponents(cfg)
     try:
         trainer = Trainer(cfg, opponent_net)
     except ValueError as e:  # devices that do not divide the sizes
@@ -175,8 +175,7 @@ def _truncate_metrics(path: str, upto_env_steps: int) -> None:
 def main(argv: list[str] | None = None) -> int:
     def body(args):
         cfg = parse_overrides(args)
-        load_opponents(cfg)  # a bad opponent fails here, before anything is written
-        if cfg.distributed:
+        if cfg.distributed:  # before any JAX computation (run's first step loads the opponents)
             import jax
             jax.distributed.initialize()
         print(json.dumps(run(cfg), default=str))

@@ -31,7 +31,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from mjx_soccer.agents.policy import SELECTED_FILE, load_agents, load_team, save_agents
+from mjx_soccer.agents.policy import SELECTED_FILE, load_agents, save_agents
 from mjx_soccer.evaluation.match import Matches
 from mjx_soccer.evaluation.nash import nash_averaging
 
@@ -185,9 +185,8 @@ def select(run_dir: str, cfg: SelectionConfig = SelectionConfig(), log=print) ->
     env_cfg = train_cfg.env_config(control_timestep=train_cfg.eval_control_timestep)
 
     # 2. The training task.
-    opponent, opponent_net, opponent_names = None, None, []
-    if train_cfg.teams[1]:
-        opponent, opponent_net, opponent_names = load_team(train_cfg.opponent, train_cfg.teams[1])
+    from mjx_soccer.train import load_opponents
+    opponent, opponent_net, opponent_names = load_opponents(train_cfg)
     n = len(names)
     log(f"[select {stage}] {n} pool agents x {cfg.task_episodes} task matches")
     task = Matches(env_cfg, net, opponent_net, slots=cfg.slots)
