@@ -127,3 +127,31 @@ def test_seeds_train_side_by_side_independently():
     assert np.asarray(r.buffers.size[:, :, 0]).tolist() == [[per_device] * 2] * trainer.num_devices
     obs = np.asarray(r.buffers.data.obs[0, :, 0, :per_device])
     assert not np.allclose(obs[0], obs[1]) and np.isfinite(float(m["critic_loss"]))
+
+
+def test_loop_updates_the_actor_every_policy_delay_updates():
+    """In the compiled loop (learners and seeds batched), the delayed actor and target step runs
+    on every policy_delay-th critic update only, for all seeds at once."""
+    from mjx_soccer.training.loop import Trainer
+
+    cfg = parse_overrides(["stage=1v0", "preset=smoke", "num_seeds=2", "random_steps=0", "learning_starts=0",
+                           "updates_per_iter=1", "policy_delay=2"])
+    trainer = Trainer(cfg)
+    r0 = trainer.init(jax.random.PRNGKey(1))
+    snap = lambda r: [np.asarray(x) for x in jax.tree.leaves((r.learners.actor, r.learners.target_critic,
+                                                              r.learners.critic))]  # noqa: E731
+    before = snap(r0)
+    r1, m1 = trainer.step(r0, None)
+    after1 = snap(r1)
+    r2, m2 = trainer.step(r1, None)
+    after2 = snap(r2)
+    n_actor = len(jax.tree.leaves((r0.learners.actor, r0.learners.target_critic)))
+    assert np.asarray(r2.learners.step).tolist() == [[2], [2]]
+    # Update 1: the critics move, the actor and the targets do not.
+    assert all(np.array_equal(a, b) for a, b in zip(before[:n_actor], after1[:n_actor]))
+    assert any(not np.allclose(a, b) for a, b in zip(before[n_actor:], after1[n_actor:]))
+    assert float(m1["actor_loss"]) == 0.0
+    # Update 2: the actor and targets of both seeds move.
+    for a, b in zip(after1[:n_actor], after2[:n_actor]):
+        assert all(not np.allclose(a[s], b[s]) for s in range(2))
+    assert float(m2["actor_loss"]) != 0.0

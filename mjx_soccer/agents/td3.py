@@ -15,7 +15,7 @@ import jax
 import jax.numpy as jnp
 import optax
 
-from mjx_soccer.agents.networks import Actor, NetworkConfig, TwinCritic, init_params
+from mjx_soccer.agents.networks import Actor, Critic, NetworkConfig, TwinCritic, init_params
 
 
 @dataclasses.dataclass(frozen=True, kw_only=True)
@@ -72,7 +72,7 @@ class TD3:
         """axis_name: average gradients over this mapped axis (data-parallel devices) before
         every optimiser step, so that replicated parameters stay identical."""
         self.net, self.cfg, self.axis_name = net, cfg, axis_name
-        self.actor_net, self.critic_net = Actor(net), TwinCritic(net)
+        self.actor_net, self.critic_net, self.first_critic = Actor(net), TwinCritic(net), Critic(net)
         self.actor_tx, self.critic_tx = optax.adam(cfg.actor_lr), optax.adam(cfg.critic_lr)
 
     def init(self, key: jax.Array) -> TD3State:
@@ -106,8 +106,8 @@ class TD3:
         not_done = 1.0 - batch.terminated.astype(jnp.float32)
         return batch.reward + self.cfg.gamma * not_done * jnp.min(q_next, axis=0)
 
-    def update(self, state: TD3State, batch: Transition, key: jax.Array) -> tuple[TD3State, dict]:
-        """One critic update; every policy_delay-th call also the actor and the targets."""
+    def update_critic(self, state: TD3State, batch: Transition, key: jax.Array) -> tuple[TD3State, dict]:
+        """One critic step towards the clipped double-Q target; counts the update."""
         y = jax.lax.stop_gradient(self.target(state, batch, key))
 
         def critic_loss(params):
@@ -119,22 +119,35 @@ class TD3:
         updates, critic_opt = self.critic_tx.update(grads, state.critic_opt, state.critic)
         critic = optax.apply_updates(state.critic, updates)
         state = state.replace(critic=critic, critic_opt=critic_opt, step=state.step + 1)
+        return state, {"critic_loss": c_loss, "q": jnp.mean(q)}
 
-        def actor_step(s: TD3State):
-            def actor_loss(params):
-                a = self.act(params, batch.obs)
-                return -jnp.mean(self.critic_net.apply({"params": s.critic}, batch.obs, a)[0])
-            a_loss, g = jax.value_and_grad(actor_loss)(s.actor)
-            g = self._average(g)
-            upd, actor_opt = self.actor_tx.update(g, s.actor_opt, s.actor)
-            actor = optax.apply_updates(s.actor, upd)
-            tau = self.cfg.tau
-            return s.replace(actor=actor, actor_opt=actor_opt,
-                             target_actor=optax.incremental_update(actor, s.target_actor, tau),
-                             target_critic=optax.incremental_update(s.critic, s.target_critic, tau)), a_loss
+    def actor_due(self, step: jax.Array) -> jax.Array:
+        """Whether the update that brought the count to `step` also updates the actor and targets."""
+        return step % self.cfg.policy_delay == 0
 
-        def skip(s: TD3State):
-            return s, jnp.zeros(())
+    def update_actor(self, state: TD3State, batch: Transition) -> tuple[TD3State, jax.Array]:
+        """The delayed step: the actor ascends the first critic; then the soft target updates."""
+        first = jax.tree.map(lambda x: x[0], state.critic["twins"])  # only Q_1 is needed
 
-        state, a_loss = jax.lax.cond(state.step % self.cfg.policy_delay == 0, actor_step, skip, state)
-        return state, {"critic_loss": c_loss, "actor_loss": a_loss, "q": jnp.mean(q)}
+        def actor_loss(params):
+            a = self.act(params, batch.obs)
+            return -jnp.mean(self.first_critic.apply({"params": first}, batch.obs, a))
+
+        a_loss, g = jax.value_and_grad(actor_loss)(state.actor)
+        g = self._average(g)
+        upd, actor_opt = self.actor_tx.update(g, state.actor_opt, state.actor)
+        actor = optax.apply_updates(state.actor, upd)
+        tau = self.cfg.tau
+        return state.replace(actor=actor, actor_opt=actor_opt,
+                             target_actor=optax.incremental_update(actor, state.target_actor, tau),
+                             target_critic=optax.incremental_update(state.critic, state.target_critic, tau)), a_loss
+
+    def update(self, state: TD3State, batch: Transition, key: jax.Array) -> tuple[TD3State, dict]:
+        """One critic update; every policy_delay-th call also the actor and the targets.
+
+        Under vmap the step count is batched and lax.cond runs both branches; the training loop
+        therefore calls update_critic and update_actor itself, with one unbatched actor_due."""
+        state, metrics = self.update_critic(state, batch, key)
+        state, a_loss = jax.lax.cond(self.actor_due(state.step), lambda s: self.update_actor(s, batch),
+                                     lambda s: (s, jnp.zeros(())), state)
+        return state, {**metrics, "actor_loss": a_loss}

@@ -202,27 +202,34 @@ class Trainer:
     def _update_learners(self, runner: Runner, keys):
         """updates_per_iter TD3 updates for every seed and learner (ES batches where switched on).
 
-        keys: [S], one per seed."""
-        cfg, L = self.cfg, self.num_learners
+        keys: [S], one per seed. Every learner of every seed updates in lockstep, so one unbatched
+        step count decides the delayed actor update for all of them: a real lax.cond, where
+        TD3.update under vmap would compute the actor step every time and discard half of them.
+        """
+        cfg, L, agent = self.cfg, self.num_learners, self.agent
         sources = self.es_sources()
+        local_batch = cfg.batch_size // self.num_devices
 
-        def one_seed(learners, buffers, k):
-            def one_update(learners, k_upd):
-                ks = jax.random.split(k_upd, 2 * L)
-                new, metrics = [], []
-                for l in range(L):
-                    bufs = [jax.tree.map(lambda x, i=i: x[i], buffers) for i in sources[l]]
-                    batch = replay.sample_shared(bufs, ks[2 * l], cfg.batch_size // self.num_devices)
-                    state_l = jax.tree.map(lambda x, l=l: x[l], learners)
-                    s, m = self.agent.update(state_l, batch, ks[2 * l + 1])
-                    new.append(s)
-                    metrics.append(m)
-                stacked = jax.tree.map(lambda *xs: jnp.stack(xs), *new)
-                return stacked, jax.tree.map(lambda *xs: jnp.mean(jnp.stack(xs)), *metrics)
+        def critic_seed(learners, buffers, k):  # one seed: learners [L, ...], buffers [P, ...]
+            ks = jax.random.split(k, 2 * L)
+            batches = [replay.sample_shared([jax.tree.map(lambda x, i=i: x[i], buffers) for i in sources[l]],
+                                            ks[2 * l], local_batch) for l in range(L)]
+            batch = jax.tree.map(lambda *xs: jnp.stack(xs), *batches)  # [L, B, ...]
+            learners, metrics = jax.vmap(agent.update_critic)(learners, batch, ks[1::2])
+            return learners, batch, jax.tree.map(jnp.mean, metrics)
 
-            return jax.lax.scan(one_update, learners, jax.random.split(k, cfg.updates_per_iter))
+        def actor_all(learners, batch):  # [S, L, ...]
+            learners, loss = jax.vmap(jax.vmap(agent.update_actor))(learners, batch)
+            return learners, jnp.mean(loss)
 
-        learners, metrics = jax.vmap(one_seed)(runner.learners, runner.buffers, jax.vmap(_device_key)(keys))
+        def one_update(learners, k):  # k: [S]
+            learners, batch, metrics = jax.vmap(critic_seed)(learners, runner.buffers, k)
+            due = agent.actor_due(learners.step.reshape(-1)[0])
+            learners, a_loss = jax.lax.cond(due, actor_all, lambda l, _: (l, jnp.zeros(())), learners, batch)
+            return learners, {**metrics, "actor_loss": a_loss}
+
+        k_upd = jax.vmap(lambda k: jax.random.split(_device_key(k), cfg.updates_per_iter))(keys)  # [S, U]
+        learners, metrics = jax.lax.scan(one_update, runner.learners, jnp.swapaxes(k_upd, 0, 1))
         return learners, jax.tree.map(lambda m: jax.lax.pmean(jnp.mean(m), AXIS), metrics)
 
     def iteration(self, runner: Runner, opponents=None) -> tuple[Runner, dict]:
