@@ -4,6 +4,7 @@ Trains one curriculum stage as one compiled loop and writes a run directory:
 
     config.json          the resolved configuration (layout.json: the device count it runs on)
     metrics.jsonl        one line per chunk: env steps, steps/s, losses, episodes, evaluation
+    tensorboard/         the same scalars as TensorBoard events (tensorboard --logdir RUN_DIR)
     sessions.jsonl       one line per start or resume: time, device, jax version
     checkpoints/<it>/    orbax checkpoints of the whole runner (atomic; the latest kept)
     snapshots/<steps>.msgpack   actor snapshots for agent selection (last 20 % of training)
@@ -99,6 +100,9 @@ def run(cfg: TrainConfig, *, max_chunks: int | None = None, log=print) -> dict:
     elif os.path.exists(metrics_path):
         os.remove(metrics_path)
 
+    from tensorboardX import SummaryWriter
+    # purge_step hides events a killed run wrote after the checkpoint it resumes from.
+    board = SummaryWriter(os.path.join(run_dir, "tensorboard"), purge_step=int(runner.iteration) * cfg.num_envs + 1)
     dev = jax.devices()[0]
     with open(os.path.join(run_dir, "sessions.jsonl"), "a") as f:  # which machine ran which part
         f.write(json.dumps({"started": time.strftime("%Y-%m-%dT%H:%M:%S%z"), "device": dev.device_kind,
@@ -138,6 +142,9 @@ def run(cfg: TrainConfig, *, max_chunks: int | None = None, log=print) -> dict:
             last_eval = ev
         with open(metrics_path, "a") as f:
             f.write(json.dumps(row) + "\n")
+        for tag, value in scalars(row).items():
+            board.add_scalar(tag, value, global_step=env_steps)
+        board.flush()
         if it > snap_from:
             checkpoint.save_params(os.path.join(run_dir, "snapshots", f"{env_steps:012d}.msgpack"),
                                    runner.learners.actor, _meta(cfg, trainer, env_steps, opponent_names))
@@ -151,6 +158,7 @@ def run(cfg: TrainConfig, *, max_chunks: int | None = None, log=print) -> dict:
         checkpoint.save_params(os.path.join(run_dir, "final_policy.msgpack"), runner.learners.actor,
                                _meta(cfg, trainer, it * cfg.num_envs, opponent_names))
     mngr.close()
+    board.close()
     return {"run_dir": run_dir, "iteration": it, "env_steps": it * cfg.num_envs, "eval": last_eval,
             "wall_s": time.time() - t_start, "finished": it >= total_iters}
 
@@ -160,6 +168,20 @@ def _meta(cfg: TrainConfig, trainer, env_steps: int, opponent_names: list[str]) 
     return {"stage": cfg.stage, "env_steps": env_steps, "num_seeds": cfg.num_seeds, "seed": cfg.seed,
             "num_learners": trainer.num_learners, "axes": list(RUN_AXES), **net_meta(trainer.net),
             "control_timestep": cfg.control_timestep, "opponent": cfg.opponent, "opponent_names": opponent_names}
+
+
+def scalars(row: dict) -> dict[str, float]:
+    """TensorBoard tags of one metrics row: train/KEY and eval/KEY, where a per-seed list gives
+    its mean over seeds (unless the row has that total already) and KEY/seedI for each seed."""
+    tags = {key: (key if key.startswith("eval/") else f"train/{key}").removesuffix("/seed")
+            for key in row if key not in ("env_steps", "iteration")}
+    out = {tags[k]: float(v) for k, v in row.items() if k in tags and isinstance(v, (int, float))}
+    for key, value in row.items():
+        if key in tags and isinstance(value, list) and value and all(isinstance(v, (int, float)) for v in value):
+            out.setdefault(tags[key], sum(value) / len(value))
+            if len(value) > 1:
+                out.update({f"{tags[key]}/seed{i}": float(v) for i, v in enumerate(value)})
+    return out
 
 
 def _truncate_metrics(path: str, upto_env_steps: int) -> None:

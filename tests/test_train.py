@@ -35,6 +35,30 @@ def test_smoke_run_writes_every_artefact(smoke_run):
     assert meta["stage"] == "1v0" and meta["env_steps"] == 800
     assert jax.tree.leaves(params)[0].shape[:2] == (1, 1)  # [seeds, learners, ...]
     assert sorted(os.listdir(os.path.join(run_dir, "checkpoints"))) == ["100", "80"]
+    events = _tensorboard_scalars(os.path.join(run_dir, "tensorboard"))
+    assert [s for s, _ in events["train/critic_loss"]] == [r["env_steps"] for r in rows]
+    np.testing.assert_allclose([v for _, v in events["train/critic_loss"]], [r["critic_loss"] for r in rows], rtol=1e-6)
+    assert events["eval/success_rate"][-1] == (800, pytest.approx(rows[-1]["eval/success_rate"][0]))
+
+
+def _tensorboard_scalars(logdir: str) -> dict[str, list[tuple[int, float]]]:
+    """{tag: [(step, value)]} read back from the TFRecord event files (length, crc, Event proto, crc)."""
+    import struct
+
+    from tensorboardX.proto import event_pb2
+
+    out = {}
+    for name in sorted(os.listdir(logdir)):
+        with open(os.path.join(logdir, name), "rb") as f:
+            data = f.read()
+        pos = 0
+        while pos < len(data):
+            (n,) = struct.unpack("<Q", data[pos:pos + 8])
+            event = event_pb2.Event.FromString(data[pos + 12:pos + 12 + n])
+            pos += 12 + n + 4
+            for v in event.summary.value:
+                out.setdefault(v.tag, []).append((event.step, v.simple_value))
+    return out
 
 
 @pytest.mark.parametrize("args,needle", [
