@@ -40,6 +40,8 @@ class RenderConfig:
     width: int = 640
     height: int = 480
     gif: bool = False
+    mp4: bool = True
+    """MP4 needs ffmpeg (imageio-ffmpeg, in the viz extra); mp4=false gif=true writes GIFs only."""
     out: str = "videos"
     seed: int = 0
     control_timestep: float = 0.05
@@ -53,6 +55,8 @@ class RenderConfig:
         for name in ("matches", "width", "height"):
             if getattr(self, name) < 1:
                 raise ConfigError(f"{name}={getattr(self, name)!r} is not allowed: a positive integer")
+        if not (self.mp4 or self.gif):
+            raise ConfigError("mp4=false is allowed only with gif=true: a render writes MP4, GIF or both")
         if not self.seconds > 0:
             raise ConfigError(f"seconds={self.seconds!r} is not allowed: a positive number")
 
@@ -228,21 +232,23 @@ def write_video(frames, path: str, fps: float) -> None:
 
     import imageio.v2 as imageio
 
+    from mjx_soccer.checkpoint import atomic_path
+
     warnings.filterwarnings("ignore", message="os.fork", category=RuntimeWarning)  # ffmpeg is exec'd at once
-    tmp = os.path.join(os.path.dirname(os.path.abspath(path)), f".tmp-{os.path.basename(path)}")
-    with imageio.get_writer(tmp, format="FFMPEG", mode="I", fps=fps, codec="libx264", quality=7,
-                            macro_block_size=1, ffmpeg_log_level="error") as w:
+    with atomic_path(path, ".mp4") as tmp, imageio.get_writer(
+            tmp, format="FFMPEG", mode="I", fps=fps, codec="libx264", quality=7, macro_block_size=1,
+            ffmpeg_log_level="error") as w:
         for f in frames:
             w.append_data(f)
-    os.replace(tmp, path)
 
 
 def write_gif(frames, path: str, fps: float) -> None:
     from PIL import Image
+    from mjx_soccer.checkpoint import atomic_path
+
     imgs = [Image.fromarray(f) for f in frames]
-    tmp = os.path.join(os.path.dirname(os.path.abspath(path)), f".tmp-{os.path.basename(path)}")
-    imgs[0].save(tmp, format="GIF", save_all=True, append_images=imgs[1:], duration=int(1000 / fps), loop=0)
-    os.replace(tmp, path)
+    with atomic_path(path, ".gif") as tmp:
+        imgs[0].save(tmp, format="GIF", save_all=True, append_images=imgs[1:], duration=int(1000 / fps), loop=0)
 
 
 def render(home_spec: str, away_spec: str | None, cfg: RenderConfig, log=print) -> dict:
@@ -276,15 +282,17 @@ def render(home_spec: str, away_spec: str | None, cfg: RenderConfig, log=print) 
                 text = (f"HOME {int(traj['goals_home'][t, m])} - {int(traj['goals_away'][t, m])} AWAY"
                         if a else f"GOALS {int(traj['goals_home'][t, m])}")
                 frames.append(overlay(img, f"{text}   {traj['clock'][t, m]:5.2f} s"))
-            path = os.path.join(cfg.out, f"match_{m}.mp4")
-            write_video(frames, path, fps)
-            entry = {"mp4": path, "frames": len(frames), "goals_home": int(traj["goals_home"][-1, m]),
+            entry = {"frames": len(frames), "goals_home": int(traj["goals_home"][-1, m]),
                      "goals_away": int(traj["goals_away"][-1, m])}
+            if cfg.mp4:
+                entry["mp4"] = os.path.join(cfg.out, f"match_{m}.mp4")
+                write_video(frames, entry["mp4"], fps)
             if cfg.gif:
                 entry["gif"] = os.path.join(cfg.out, f"match_{m}.gif")
                 write_gif(frames, entry["gif"], fps)
             videos.append(entry)
-            log(f"[render] {path}: {len(frames)} frames, home {entry['goals_home']} - {entry['goals_away']} away")
+            log(f"[render] {entry.get('mp4') or entry['gif']}: {len(frames)} frames, "
+                f"home {entry['goals_home']} - {entry['goals_away']} away")
     finally:
         painter.close()
     report = {"home": home_spec, "away": away_spec, "home_agents": home_names, "away_agents": away_names,

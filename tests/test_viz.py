@@ -106,3 +106,21 @@ def test_report_names_every_artefact(curriculum_run, tmp_path):
     assert f"selected: {sel['selected']['name']}" in text
     assert "card: cpu (cpu)" in text
     assert report.main([str(tmp_path / "missing")]) == 2
+
+
+def test_render_needs_a_format_and_writes_atomically(tmp_path):
+    from mjx_soccer import render
+    from mjx_soccer.checkpoint import atomic_path
+    from mjx_soccer.config import ConfigError
+
+    with pytest.raises(ConfigError, match="mp4=false is allowed only with gif=true"):
+        render.RenderConfig(mp4=False)
+    frames = [np.full((12, 16, 3), v, np.uint8) for v in (0, 128, 255)]
+    render.write_gif(frames, str(tmp_path / "clip.gif"), fps=20.0)
+    from PIL import Image
+    with Image.open(tmp_path / "clip.gif") as im:
+        assert im.size == (16, 12) and im.n_frames == 3
+    with pytest.raises(RuntimeError), atomic_path(str(tmp_path / "broken.gif")) as tmp:
+        open(tmp, "wb").write(b"partial")
+        raise RuntimeError("the writer failed")
+    assert sorted(os.listdir(tmp_path)) == ["clip.gif"]  # no partial file, no temporary left behind
