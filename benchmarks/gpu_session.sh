@@ -1,13 +1,47 @@
 #!/usr/bin/env bash
-# One device call of the lab notebook: `[T=seconds] bash benchmarks/gpu_session.sh env|train|trainbench [args]`.
-# Installs the carried mujoco wheels, then writes (appends) every log under $OUT as it goes;
-# T bounds the train and trainbench steps so that several fit in one device call.
+# One device call of the lab notebook: `[T=seconds] bash benchmarks/gpu_session.sh MODE [args]`,
+# MODE env|train|stage|payoffbench|trainbench|start|watch. Installs the carried wheels (once per
+# machine), then writes (appends) every log under $OUT as it goes; T bounds each mode so that
+# several fit in one device call.
+#
+# start: runs benchmarks/gpu_job.sh detached (setsid: it outlives this call and runs until the
+# machine goes back), then watches it. watch: waits up to T seconds for that job, copying its
+# small files to $OUT every 30 s. Chain `watch` calls within the machine's idle limit (30 s) to
+# keep it, and with it the job.
 set -uo pipefail
-python3 -m pip install -q --no-index --no-deps --no-compile --no-cache-dir --target /tmp/site .whl/*.whl || exit 1
+[ -d /tmp/site/mujoco ] || python3 -m pip install -q --no-index --no-deps --no-compile --no-cache-dir --target /tmp/site .whl/*.whl || exit 1
 export PYTHONPATH=/tmp/site:$PWD PYTHONUNBUFFERED=1
 nvidia-smi --query-gpu=name,memory.total --format=csv,noheader | tee "$OUT/gpu.txt"
 B="python3 benchmarks/env_sps.py --steps 40 --repeats 2 --dm-control-steps 0 --json $OUT/env.jsonl"
+collect() {  # the job's logs and every stage's small files, into $OUT
+  cp /tmp/job/*.log "$OUT/" 2>/dev/null
+  [ -d /tmp/job/video ] && mkdir -p "$OUT/video" && cp /tmp/job/video/* "$OUT/video/" 2>/dev/null
+  cp /tmp/cur/curriculum.json "$OUT/" 2>/dev/null
+  for d in /tmp/cur/*/; do
+    st=$(basename "$d"); mkdir -p "$OUT/$st"
+    for f in config.json metrics.jsonl sessions.jsonl selection.json selected.msgpack final_policy.msgpack; do
+      cp "$d/$f" "$OUT/$st/" 2>/dev/null
+    done
+    [ -d "$d/tensorboard" ] && cp -r "$d/tensorboard" "$OUT/$st/"
+  done
+  return 0
+}
+watch() {
+  local t0=$SECONDS
+  while [ ! -f /tmp/job/done ] && [ $((SECONDS - t0)) -lt "${T:-560}" ]; do
+    sleep 10; [ $(((SECONDS - t0) % 30)) -lt 10 ] && collect
+  done
+  collect; tail -3 /tmp/job/steps.log; tail -2 /tmp/job/curriculum.log 2>/dev/null
+}
 case "$1" in
+  start)
+    mkdir -p /tmp/job && rm -rf /tmp/job/repo && cp -r "$PWD" /tmp/job/repo
+    setsid nohup bash "/tmp/job/repo/${JOB:-benchmarks/gpu_job.sh}" > /tmp/job/job.log 2>&1 < /dev/null &
+    watch
+    ;;
+  watch)
+    watch
+    ;;
   env)
     $B --scenarios 2v2,1v1,1v0 --batch-sizes 4096,16384,65536 2>&1 | grep -v warp | tee "$OUT/env_default.log"
     python3 benchmarks/env_profile.py --scenario 2v2 --batch 16384 2>&1 | grep -v warp | tee "$OUT/profile.log"
