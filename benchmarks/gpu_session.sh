@@ -6,24 +6,21 @@
 #
 # start: runs benchmarks/gpu_job.sh detached (setsid: it outlives this call and runs until the
 # machine goes back), then watches it. watch: waits up to T seconds for that job, copying its
-# small files to $OUT every 30 s. Chain `watch` calls within the machine's idle limit (30 s) to
+# small files to $OUT/job.tgz every 30 s. Chain `watch` calls within the machine's idle limit (30 s) to
 # keep it, and with it the job.
 set -uo pipefail
 [ -d /tmp/site/mujoco ] || python3 -m pip install -q --no-index --no-deps --no-compile --no-cache-dir --target /tmp/site .whl/*.whl || exit 1
 export PYTHONPATH=/tmp/site:$PWD PYTHONUNBUFFERED=1
 nvidia-smi --query-gpu=name,memory.total --format=csv,noheader | tee "$OUT/gpu.txt"
 B="python3 benchmarks/env_sps.py --steps 40 --repeats 2 --dm-control-steps 0 --json $OUT/env.jsonl"
-collect() {  # the job's logs and every stage's small files, into $OUT
-  cp /tmp/job/*.log "$OUT/" 2>/dev/null
-  [ -d /tmp/job/video ] && mkdir -p "$OUT/video" && cp /tmp/job/video/* "$OUT/video/" 2>/dev/null
-  cp /tmp/cur/curriculum.json "$OUT/" 2>/dev/null
-  for d in /tmp/cur/*/; do
-    st=$(basename "$d"); mkdir -p "$OUT/$st"
-    for f in config.json metrics.jsonl sessions.jsonl selection.json selected.msgpack final_policy.msgpack; do
-      cp "$d/$f" "$OUT/$st/" 2>/dev/null
-    done
-    [ -d "$d/tensorboard" ] && cp -r "$d/tensorboard" "$OUT/$st/"
-  done
+collect() {  # the job's logs and every stage's small files, as one $OUT/job.tgz (the device
+  # tool returns at most 8 files): logs, the GIF, curriculum.json, each stage's config, metrics,
+  # TensorBoard events, selection and selected agent (no checkpoints, snapshots or final policy)
+  tar czf "$OUT/.job.tgz" --ignore-failed-read -C /tmp job/steps.log job/train_sps.log job/curriculum.log \
+    job/render.log job/payoff_sps.log job/video \
+    $(cd /tmp && ls -d cur/curriculum.json cur/*/{config.json,layout.json,metrics.jsonl,sessions.jsonl,selection.json,selected.msgpack,tensorboard} 2>/dev/null) \
+    2>/dev/null
+  mv "$OUT/.job.tgz" "$OUT/job.tgz"
   return 0
 }
 watch() {

@@ -8,8 +8,9 @@ red), with the score and the match clock on screen. Writes out/match_<i>.mp4 and
 
 HOME and AWAY are run directories (their selected agent or team), policy files or FILE@I, as
 `opponent=` takes them; format=1v0 needs HOME only, and 1v1/2v2 without AWAY is self-play.
-Rendering is headless: MUJOCO_GL=egl (the default here) works on a GPU machine and on CPU with
-Mesa's EGL (Debian/Ubuntu: libegl1 libgl1-mesa-dri); MUJOCO_GL=osmesa needs libosmesa6.
+Rendering is headless: MUJOCO_GL=egl (the default here) needs libEGL, from the NVIDIA driver or
+Mesa (Debian/Ubuntu: libegl1 libgl1-mesa-dri); MUJOCO_GL=osmesa needs libosmesa6. A machine
+without the backend's library gets a one-line error (exit code 2).
 """
 
 from __future__ import annotations
@@ -19,6 +20,24 @@ import os
 import sys
 
 os.environ.setdefault("MUJOCO_GL", "egl")
+GL_PACKAGES = {"egl": "libegl1 (with libgl1-mesa-dri on a CPU machine)", "osmesa": "libosmesa6"}
+
+
+def gl_unavailable(exc: BaseException) -> str:
+    """The one-line error for a MUJOCO_GL backend that cannot load (MuJoCo loads it on import)."""
+    gl = os.environ.get("MUJOCO_GL", "")
+    why = (str(exc).splitlines() or [""])[0]
+    return (f"MUJOCO_GL={gl} cannot load on this machine ({type(exc).__name__}: {why}): install "
+            f"{GL_PACKAGES.get(gl, 'its GL library')} or set MUJOCO_GL to a backend this machine has (egl, osmesa)")
+
+
+try:
+    import mujoco  # noqa: F401,E402  (with MUJOCO_GL set, this loads the GL backend)
+except (ImportError, AttributeError, OSError, RuntimeError) as _exc:
+    if __name__ == "__main__":
+        print(f"error: {gl_unavailable(_exc)}", file=sys.stderr)
+        sys.exit(2)
+    raise ImportError(gl_unavailable(_exc)) from _exc
 
 from mjx_soccer.cli import command, options, split  # noqa: E402
 from mjx_soccer.config import ConfigError  # noqa: E402

@@ -124,3 +124,12 @@ def test_render_needs_a_format_and_writes_atomically(tmp_path):
         open(tmp, "wb").write(b"partial")
         raise RuntimeError("the writer failed")
     assert sorted(os.listdir(tmp_path)) == ["clip.gif"]  # no partial file, no temporary left behind
+
+
+def test_render_without_the_gl_backend_is_one_line_exit_2():
+    env = dict(os.environ, MUJOCO_GL="bogus", JAX_PLATFORMS="cpu")
+    r = subprocess.run([sys.executable, "-m", "mjx_soccer.render", "runs/none"], cwd=ROOT, env=env,
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+    lines = [ln for ln in r.stderr.splitlines() if ln.startswith("error:")]
+    assert len(lines) == 1 and "MUJOCO_GL=bogus cannot load on this machine" in lines[0]
