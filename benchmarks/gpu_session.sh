@@ -8,6 +8,9 @@
 # machine goes back), then watches it. watch: waits up to T seconds for that job, copying its
 # small files to $OUT/job.tgz every 30 s. Chain `watch` calls within the machine's idle limit (30 s) to
 # keep it, and with it the job.
+#
+# .whl/ (carry it) holds ../shared/device/fetch-wheels.sh's wheels plus tensorboardX, which the
+# device image lacks: python3 -m pip download --no-deps -d .whl tensorboardX==2.6.5
 set -uo pipefail
 [ -d /tmp/site/mujoco ] || python3 -m pip install -q --no-index --no-deps --no-compile --no-cache-dir --target /tmp/site .whl/*.whl || exit 1
 export PYTHONPATH=/tmp/site:$PWD PYTHONUNBUFFERED=1
