@@ -25,6 +25,16 @@ class ConfigError(ValueError):
     """A bad command-line token or value (the CLI prints it on one line and exits with 2)."""
 
 
+def require_positive(options, names, minimum: int = 1) -> None:
+    """ConfigError naming the first of options' fields `names` below minimum (1: a positive
+    integer, 0: a non-negative one)."""
+    for name in names:
+        value = getattr(options, name)
+        if value < minimum:
+            kind = "a positive integer" if minimum == 1 else "a non-negative integer"
+            raise ConfigError(f"{name}={value!r} is not allowed: {kind}")
+
+
 @dataclasses.dataclass(frozen=True, kw_only=True)
 class TrainConfig:
     """One training run. Hashable: it is a static argument of the compiled loop."""
@@ -101,13 +111,10 @@ class TrainConfig:
 
         if self.stage not in STAGES:
             bad("stage", f"one of {sorted(STAGES)}")
-        for name in ("num_seeds", "num_envs", "total_steps", "batch_size", "buffer_size", "iters_per_chunk",
-                     "eval_episodes", "eval_every", "checkpoint_every", "snapshot_every", "keep_checkpoints"):
-            if getattr(self, name) < 1:
-                bad(name, "a positive integer")
-        for name in ("updates_per_iter", "random_steps", "learning_starts", "devices"):
-            if getattr(self, name) < 0:
-                bad(name, "a non-negative integer")
+        require_positive(self, ("num_seeds", "num_envs", "total_steps", "batch_size", "buffer_size",
+                                "iters_per_chunk", "eval_episodes", "eval_every", "checkpoint_every",
+                                "snapshot_every", "keep_checkpoints"))
+        require_positive(self, ("updates_per_iter", "random_steps", "learning_starts", "devices"), minimum=0)
         if self.batch_size > self.buffer_size:
             bad("batch_size", f"at most buffer_size={self.buffer_size}")
         if self.num_envs > self.buffer_size:

@@ -27,7 +27,7 @@ import sys
 import time
 
 from mjx_soccer.cli import command, options, split
-from mjx_soccer.config import ConfigError
+from mjx_soccer.config import ConfigError, require_positive
 
 
 @dataclasses.dataclass(frozen=True, kw_only=True)
@@ -53,9 +53,7 @@ class EvaluateConfig:
             raise ConfigError(f"format={self.format!r} is not allowed: 1v1 or 2v2")
         if self.teams not in ("given", "all"):
             raise ConfigError(f"teams={self.teams!r} is not allowed: given or all")
-        for name in ("episodes", "slots"):
-            if getattr(self, name) < 1:
-                raise ConfigError(f"{name}={getattr(self, name)!r} is not allowed: a positive integer")
+        require_positive(self, ("episodes", "slots"))
 
 
 def population(sources: list[str], cfg: EvaluateConfig):

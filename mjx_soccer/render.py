@@ -16,6 +16,7 @@ without the backend's library gets a one-line error (exit code 2).
 from __future__ import annotations
 
 import dataclasses
+import importlib
 import os
 import sys
 
@@ -32,7 +33,7 @@ def gl_unavailable(exc: BaseException) -> str:
 
 
 try:
-    import mujoco  # noqa: F401,E402  (with MUJOCO_GL set, this loads the GL backend)
+    importlib.import_module("mujoco")  # with MUJOCO_GL set, this loads the GL backend
 except (ImportError, AttributeError, OSError, RuntimeError) as _exc:
     if __name__ == "__main__":
         print(f"error: {gl_unavailable(_exc)}", file=sys.stderr)
@@ -40,7 +41,7 @@ except (ImportError, AttributeError, OSError, RuntimeError) as _exc:
     raise ImportError(gl_unavailable(_exc)) from _exc
 
 from mjx_soccer.cli import command, options, split  # noqa: E402
-from mjx_soccer.config import ConfigError  # noqa: E402
+from mjx_soccer.config import ConfigError, require_positive  # noqa: E402
 
 HOME_RGB = (51, 51, 255)
 AWAY_RGB = (255, 51, 51)
@@ -71,9 +72,7 @@ class RenderConfig:
             raise ConfigError(f"format={self.format!r} is not allowed: 1v0, 1v1 or 2v2")
         if self.camera not in ("top", "track"):
             raise ConfigError(f"camera={self.camera!r} is not allowed: top or track")
-        for name in ("matches", "width", "height"):
-            if getattr(self, name) < 1:
-                raise ConfigError(f"{name}={getattr(self, name)!r} is not allowed: a positive integer")
+        require_positive(self, ("matches", "width", "height"))
         if not (self.mp4 or self.gif):
             raise ConfigError("mp4=false is allowed only with gif=true: a render writes MP4, GIF or both")
         if not self.seconds > 0:
@@ -95,16 +94,12 @@ def rollout(env, home_net, away_net, home, away, key, matches: int, steps: int) 
     import jax.numpy as jnp
     import numpy as np
 
-    from mjx_soccer.agents.policy import team_actions
+    from mjx_soccer.agents.policy import match_actions
 
     cfg = env.cfg
 
     def act(obs):
-        a = team_actions(home_net, home, obs[:, :cfg.home], n_opponents=cfg.away, n_teammates=cfg.home - 1)
-        if cfg.away:
-            b = team_actions(away_net, away, obs[:, cfg.home:], n_opponents=cfg.home, n_teammates=cfg.away - 1)
-            a = jnp.concatenate([a, b], axis=1)
-        return a
+        return match_actions(home_net, away_net, home, away, obs, cfg.home, cfg.away)
 
     def record(s, gh, ga):
         return {"qpos": s.data.qpos, "pitch": s.pitch, "clock": s.t * cfg.control_timestep,

@@ -57,6 +57,17 @@ def team_actions(net: NetworkConfig, params, obs: jax.Array, n_opponents: int, n
     return jnp.stack(acts, axis=-2)
 
 
+def match_actions(home_net: NetworkConfig, away_net: NetworkConfig | None, home, away, obs: jax.Array,
+                  n_home: int, n_away: int) -> jax.Array:
+    """Deterministic actions of both teams of a match: obs f32[..., n_home + n_away, D] (home
+    players first, as the env orders them) -> f32[..., n_home + n_away, action_dim]."""
+    acts = team_actions(home_net, home, obs[..., :n_home, :], n_opponents=n_away, n_teammates=n_home - 1)
+    if not n_away:
+        return acts
+    away_acts = team_actions(away_net, away, obs[..., n_home:, :], n_opponents=n_home, n_teammates=n_away - 1)
+    return jnp.concatenate([acts, away_acts], axis=-2)
+
+
 def net_from_meta(meta: dict) -> NetworkConfig:
     return NetworkConfig(head_sizes=tuple(meta["head_sizes"]), trunk_sizes=tuple(meta["trunk_sizes"]),
                          n_opponents=meta["n_opponents"], n_teammates=meta["n_teammates"],

@@ -20,7 +20,7 @@ import jax
 import jax.numpy as jnp
 
 from mjx_soccer.agents.networks import NetworkConfig
-from mjx_soccer.agents.policy import team_actions
+from mjx_soccer.agents.policy import match_actions
 from mjx_soccer.env import SoccerEnv
 from mjx_soccer.env.config import EnvConfig
 from mjx_soccer.env.soccer import TEAMS
@@ -56,15 +56,10 @@ class Matches:
         pairings = jax.tree.leaves(home)[0].shape[0]
         return self._play(home, away, key, episodes, self.slots_per_pairing(pairings, episodes))
 
-    def _actions(self, home, away, obs):
+    def _actions(self, home, away, obs):  # params [pairings, ...], obs [pairings, k, P, D]
         cfg = self.env.cfg
-        h = jax.vmap(functools.partial(team_actions, self.home_net, n_opponents=cfg.away,
-                                       n_teammates=cfg.home - 1))(home, obs[:, :, :cfg.home])
-        if not cfg.away:
-            return h
-        a = jax.vmap(functools.partial(team_actions, self.away_net, n_opponents=cfg.home,
-                                       n_teammates=cfg.away - 1))(away, obs[:, :, cfg.home:])
-        return jnp.concatenate([h, a], axis=2)
+        return jax.vmap(functools.partial(match_actions, self.home_net, self.away_net, n_home=cfg.home,
+                                          n_away=cfg.away))(home, away, obs)
 
     def play(self, home, away, key, episodes: int, k: int):
         """The matches as a traceable function (k slots per pairing), for use inside other programs."""

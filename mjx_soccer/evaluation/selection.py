@@ -32,6 +32,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from mjx_soccer.agents.policy import SELECTED_FILE, load_agents, save_agents
+from mjx_soccer.config import require_positive
 from mjx_soccer.evaluation.match import Matches
 from mjx_soccer.evaluation.nash import nash_averaging
 
@@ -54,9 +55,7 @@ class SelectionConfig:
     seed: int = 0
 
     def __post_init__(self):
-        for name in ("task_episodes", "payoff_episodes", "max_finalists", "slots"):
-            if getattr(self, name) < 1:
-                raise ValueError(f"{name}={getattr(self, name)!r} is not allowed: a positive integer")
+        require_positive(self, ("task_episodes", "payoff_episodes", "max_finalists", "slots"))
         if not 0 < self.top_fraction <= 1:
             raise ValueError(f"top_fraction={self.top_fraction!r} is not allowed: in (0, 1]")
 
