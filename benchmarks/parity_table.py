@@ -1,6 +1,10 @@
 """Prints the side-by-side parity table (dm_control vs mjx_soccer) that the README shows.
 
     python benchmarks/parity_table.py            # default settings and the 0.00625 s physics step
+    python benchmarks/parity_table.py --variant solver=cg,solver_iterations=4 --variant ls_iterations=2
+
+Each --variant is a comma-separated list of EnvConfig options (as env_sps --set takes them),
+compared against dm_control next to the defaults; a ✗ marks a value outside its tolerance.
 """
 
 import os
@@ -16,11 +20,23 @@ VARIANTS = {"mjx_soccer": {}, "mjx_soccer, physics 0.00625 s": dict(physics_time
 
 
 def main() -> int:
+    import argparse
+
+    from mjx_soccer.config import cast_field
+    from mjx_soccer.env.config import EnvConfig
+
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--variant", action="append", default=[], metavar="KEY=VALUE[,KEY=VALUE]")
+    args = p.parse_args()
+    variants = dict(VARIANTS) if not args.variant else {"mjx_soccer": {}}
+    for v in args.variant:
+        variants[v] = {key: cast_field(EnvConfig, key, value)
+                       for key, _, value in (item.partition("=") for item in v.split(","))}
     runners = {label: {(1, 0): parity.MjxRunner(1, 0, **o), (1, 1): parity.MjxRunner(1, 1, **o)}
-               for label, o in VARIANTS.items()}
+               for label, o in variants.items()}
     rows = parity.compare(runners, control_timestep=0.05)
-    print("| scenario | quantity | dm_control | " + " | ".join(VARIANTS) + " | tolerance |")
-    print("|---|---|---|" + "---|" * len(VARIANTS) + "---|")
+    print("| scenario | quantity | dm_control | " + " | ".join(variants) + " | tolerance |")
+    print("|---|---|---|" + "---|" * len(variants) + "---|")
     for r in rows:
         kind, bound, why = parity.TOLERANCES[r["quantity"]]
         if kind == "rel":
@@ -30,7 +46,7 @@ def main() -> int:
         else:
             tol = f"both in [{bound[0]}, {bound[1]}]"
         cells = [f"{r[label]:.3f}" + ("" if parity.within(r["quantity"], r[label], r["dm_control"]) else " ✗")
-                 for label in VARIANTS]
+                 for label in variants]
         print(f"| {r['scenario']} | {r['quantity']} | {r['dm_control']:.3f} | " + " | ".join(cells)
               + f" | {tol}: {why} |")
     return 0

@@ -63,6 +63,7 @@ def test_same_key_same_result(compiled):
     (dict(home=1, away=1, reward="shaped"), "reward='shaped'"),
     (dict(home=1, away=1, pitch="huge"), "pitch='huge'"),
     (dict(home=1, away=1, colour="red"), "'colour'"),
+    (dict(home=1, away=1, solver="pgs"), "solver='pgs' is not allowed: one of ('newton', 'cg')"),
 ])
 def test_bad_arguments_are_named(kwargs, needle):
     with pytest.raises(ValueError) as err:
@@ -75,6 +76,15 @@ def test_bad_action_shape(compiled):
     s = c.reset(jax.random.PRNGKey(0))
     with pytest.raises(ValueError, match=r"actions of shape \(2, 3\).*expected \(2, 2\)"):
         c.env.step(s, jnp.zeros((2, 3)))
+
+
+def test_solver_option_reaches_the_model():
+    from mjx_soccer.env.arena import build_model
+    from mjx_soccer.env.config import EnvConfig
+
+    assert build_model(EnvConfig(home=1, away=1)).opt.solver == mujoco.mjtSolver.mjSOL_NEWTON
+    cg = build_model(EnvConfig(home=1, away=1, solver="cg", solver_iterations=5, ls_iterations=3))
+    assert (cg.opt.solver, cg.opt.iterations, cg.opt.ls_iterations) == (mujoco.mjtSolver.mjSOL_CG, 5, 3)
 
 
 def test_derived_config():

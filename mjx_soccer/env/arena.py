@@ -91,6 +91,7 @@ def build_mjcf(cfg: EnvConfig) -> str:
     (_, _), (max_len, max_wid) = cfg.pitch_range
     names = player_names(cfg)
     cone = {"pyramidal": "pyramidal", "elliptic": "elliptic"}[cfg.cone]
+    solver = {"newton": "Newton", "cg": "CG"}[cfg.solver]
     walkers = "".join(
         _walker_xml(n, cfg, "0.2 0.2 1 1" if n.startswith("home") else "1 0.2 0.2 1",
                     max_len - SHELL_RADIUS, max_wid - SHELL_RADIUS) for n in names)
@@ -122,7 +123,7 @@ def build_mjcf(cfg: EnvConfig) -> str:
     posts_xml = "\n    ".join(posts)
     return f"""<mujoco model="mjx_soccer_{cfg.home}v{cfg.away}">
   <compiler angle="radian" fusestatic="true" autolimits="true"/>
-  <option timestep="{cfg.physics_timestep}" solver="Newton" iterations="{cfg.solver_iterations}"
+  <option timestep="{cfg.physics_timestep}" solver="{solver}" iterations="{cfg.solver_iterations}"
           ls_iterations="{cfg.ls_iterations}" cone="{cone}" integrator="Euler">
     <flag eulerdamp="{'enable' if cfg.implicit_damping else 'disable'}"/>
   </option>

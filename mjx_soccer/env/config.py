@@ -16,6 +16,7 @@ PITCH_RANGES = {
 }
 REWARDS = ("dense", "sparse")
 CONES = ("pyramidal", "elliptic")
+SOLVERS = ("newton", "cg")
 IMPLS = ("jax",)
 
 
@@ -53,10 +54,12 @@ class EnvConfig:
     """Let the ball collide with the walkers' head boxes (only reachable by a flying ball)."""
     full_ball_condim: bool = False
     """Give ball-walker and ball-post contacts dm_control's condim 6 instead of 3."""
+    solver: str = "newton"
+    """Constraint solver: 'newton' or 'cg' (conjugate gradient: cheaper iterations, more of them)."""
     solver_iterations: int = 2
-    """Newton solver iterations per physics step (1 diverges; see benchmarks/RESULTS.md)."""
+    """Solver iterations per physics step (Newton: 1 diverges; see benchmarks/RESULTS.md)."""
     ls_iterations: int = 4
-    """Line-search iterations per Newton iteration."""
+    """Line-search iterations per solver iteration."""
     cone: str = "elliptic"
     """Friction cone: 'elliptic' (dm_control's) or 'pyramidal' (fails the rolling-ball parity test)."""
     implicit_damping: bool = False
@@ -93,6 +96,8 @@ class EnvConfig:
             _fail("action_dim", self.action_dim, "2 (roll, steer) or 3 (roll, steer, kick)")
         if self.cone not in CONES:
             _fail("cone", self.cone, f"one of {CONES}")
+        if self.solver not in SOLVERS:
+            _fail("solver", self.solver, f"one of {SOLVERS}")
         if self.impl not in IMPLS:
             _fail("impl", self.impl, f"one of {IMPLS} (MuJoCo Warp is not supported)")
         if self.solver_iterations < 1 or self.ls_iterations < 1:
