@@ -4,7 +4,7 @@
 # machine), then writes (appends) every log under $OUT as it goes; T bounds each mode so that
 # several fit in one device call.
 #
-# start: runs benchmarks/gpu_job.sh detached (setsid: it outlives this call and runs until the
+# start [PLAN]: runs benchmarks/gpu_job.sh PLAN detached (setsid: it outlives this call and runs until the
 # machine goes back), then watches it. watch: waits up to T seconds for that job, copying its
 # small files to $OUT/job.tgz every 30 s. Chain `watch` calls within the machine's idle limit (30 s) to
 # keep it, and with it the job.
@@ -20,7 +20,7 @@ collect() {  # the job's logs and every stage's small files, as one $OUT/job.tgz
   # tool returns at most 8 files): logs, the GIF, curriculum.json, each stage's config, metrics,
   # TensorBoard events, selection and selected agent (no checkpoints, snapshots or final policy)
   tar czf "$OUT/.job.tgz" --ignore-failed-read -C /tmp job/steps.log job/train_sps.log job/curriculum.log \
-    job/render.log job/payoff_sps.log job/video \
+    job/render.log job/payoff_sps.log job/env_sps.log job/video \
     $(cd /tmp && ls -d cur/curriculum.json cur/*/{config.json,layout.json,metrics.jsonl,sessions.jsonl,selection.json,selected.msgpack,tensorboard} 2>/dev/null) \
     2>/dev/null
   mv "$OUT/.job.tgz" "$OUT/job.tgz"
@@ -36,7 +36,8 @@ watch() {
 case "$1" in
   start)
     mkdir -p /tmp/job && rm -rf /tmp/job/repo && cp -r "$PWD" /tmp/job/repo
-    setsid nohup bash "/tmp/job/repo/${JOB:-benchmarks/gpu_job.sh}" > /tmp/job/job.log 2>&1 < /dev/null &
+    shift
+    setsid nohup bash "/tmp/job/repo/${JOB:-benchmarks/gpu_job.sh}" "$@" > /tmp/job/job.log 2>&1 < /dev/null &
     watch
     ;;
   watch)
