@@ -3,3 +3,6 @@ stage: 2v2
 buffer_size: 2500000
 random_steps: 10000
 learning_starts: 10000
+# Default opponent: the 1v1 team that ships with the package (mjx_soccer/agents/shipped/); the
+# curriculum passes its own selection instead.
+opponent: shipped:1v1

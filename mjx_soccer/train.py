@@ -34,7 +34,7 @@ def load_opponents(cfg: TrainConfig):
     if not cfg.opponent:
         prev = {1: "1v0", 2: "1v1"}[away]
         raise ConfigError(f"stage={cfg.stage} needs opponent=PATH: a {prev} run directory with a selection "
-                          f"(python -m mjx_soccer.select RUN_DIR) or a {prev} policy file")
+                          f"(python -m mjx_soccer.select RUN_DIR), a {prev} policy file or shipped:{prev}")
     from mjx_soccer.agents.policy import load_team, view_indices
     try:
         params, net, names = load_team(cfg.opponent, away)

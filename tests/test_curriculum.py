@@ -166,3 +166,28 @@ def test_bad_input_exits_2_with_one_line(main, args, needle, capsys):
     assert main(args) == 2
     err = capsys.readouterr().err.strip()
     assert needle in err and "\n" not in err and "Traceback" not in err
+
+
+def test_shipped_agents_are_the_default_opponents():
+    """configs/1v1.yaml and 2v2.yaml default to the agents that ship with the package, and those
+    load into their stage's opponent positions."""
+    from mjx_soccer.agents.policy import SHIPPED_DIR, shipped_names
+    from mjx_soccer.train import load_opponents
+
+    manifest = json.load(open(os.path.join(SHIPPED_DIR, "MANIFEST.json")))
+    assert shipped_names() == ["1v0", "1v1"] and all(manifest[n]["file"] == f"{n}.msgpack" for n in shipped_names())
+    for stage, prev, away in (("1v1", "1v0", 1), ("2v2", "1v1", 2)):
+        cfg = parse_overrides([f"stage={stage}", "preset=smoke"])
+        assert cfg.opponent == f"shipped:{prev}"
+        params, net, names = load_opponents(cfg)
+        assert jax.tree.leaves(params)[0].shape[0] == away and len(names) == away
+        assert names[0] == manifest[prev]["selected"].split("+")[0]
+        assert net.n_opponents == away - 1 and net.n_teammates == 0
+
+
+@pytest.mark.slow
+def test_shipped_agents_evaluate_without_training(tmp_path):
+    out = tmp_path / "eval"
+    assert evaluate.main(["shipped:1v1", "shipped:1v1@0", "episodes=2", "slots=8", f"out={out}"]) == 0
+    rep = json.loads((out / "payoff.json").read_text())
+    assert np.array(rep["payoff"]).shape == (2, 2) and rep["competitors"][0].startswith("shipped:1v1")

@@ -64,7 +64,8 @@ def _tensorboard_scalars(logdir: str) -> dict[str, list[tuple[int, float]]]:
 @pytest.mark.parametrize("args,needle", [
     (["colour=red"], "unknown key 'colour'"),
     (["num_envs=5e5"], "num_envs='5e5'"),
-    (["stage=1v1"], "stage=1v1 needs opponent=PATH"),
+    (["stage=1v1", "opponent="], "stage=1v1 needs opponent=PATH"),
+    (["stage=1v1", "opponent=shipped:3v3"], "opponent='shipped:3v3' is not allowed: one of shipped:1v0, shipped:1v1"),
     (["stage=2v2", "opponent=/no/such/run"], "opponent='/no/such/run' does not exist"),
     (["stage=3v3"], "stage='3v3'"),
     (["preset=huge"], "preset 'huge'"),

@@ -120,6 +120,9 @@ def test_render_needs_a_format_and_writes_atomically(tmp_path):
     from PIL import Image
     with Image.open(tmp_path / "clip.gif") as im:
         assert im.size == (16, 12) and im.n_frames == 3
+    umask = os.umask(0)
+    os.umask(umask)
+    assert os.stat(tmp_path / "clip.gif").st_mode & 0o777 == 0o666 & ~umask  # as open() would create it
     with pytest.raises(RuntimeError), atomic_path(str(tmp_path / "broken.gif")) as tmp:
         open(tmp, "wb").write(b"partial")
         raise RuntimeError("the writer failed")

@@ -24,6 +24,8 @@ from mjx_soccer.env.obs import OTHER_FEATURES, OWN_FEATURES
 RUN_AXES = ("seed", "learner")
 AGENT_AXES = ("agent",)
 SELECTED_FILE = "selected.msgpack"
+SHIPPED_DIR = os.path.join(os.path.dirname(os.path.abspath(__file__)), "shipped")
+SHIPPED = "shipped:"  # spec prefix of the agents that come with the package (shipped/MANIFEST.json)
 
 
 def view_indices(net: NetworkConfig, member: int, n_opponents: int, n_teammates: int) -> np.ndarray:
@@ -104,8 +106,20 @@ def save_agents(path: str, params, net: NetworkConfig, names: list[str], meta: d
     save_params(path, params, {**meta, **net_meta(net), "axes": list(AGENT_AXES), "names": list(names)})
 
 
+def shipped_names() -> list[str]:
+    """The stages whose selected agent or team ships with the package ("1v0", "1v1")."""
+    return sorted(f[:-len(".msgpack")] for f in os.listdir(SHIPPED_DIR) if f.endswith(".msgpack"))
+
+
 def resolve(spec: str) -> str:
-    """A policy file path from `spec`: a file, or a run directory holding a selection."""
+    """A policy file path from `spec`: a file, a run directory holding a selection, or
+    shipped:STAGE for the agent or team of that stage that ships with the package."""
+    if spec.startswith(SHIPPED):
+        names = shipped_names()
+        if spec[len(SHIPPED):] not in names:
+            raise FileNotFoundError(f"opponent={spec!r} is not allowed: one of "
+                                    f"{', '.join(SHIPPED + n for n in names)}")
+        return os.path.join(SHIPPED_DIR, spec[len(SHIPPED):] + ".msgpack")
     if os.path.isdir(spec):
         path = os.path.join(spec, SELECTED_FILE)
         if not os.path.exists(path):
@@ -119,8 +133,8 @@ def resolve(spec: str) -> str:
 
 def load_spec(spec: str):
     """(params [N, ...], NetworkConfig, meta, names) of a policy spec: a run directory (its
-    selected agent or team), a policy file, or FILE@I for agent I of a file with several (a run's
-    final_policy.msgpack@3: seed 3)."""
+    selected agent or team), a policy file, shipped:STAGE (resolve), or SPEC@I for agent I of a
+    file with several (a run's final_policy.msgpack@3: seed 3)."""
     path, _, pick = spec.partition("@")
     params, net, meta, names = load_agents(resolve(path))
     if pick:
