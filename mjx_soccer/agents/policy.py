@@ -115,11 +115,11 @@ def resolve(spec: str) -> str:
     """A policy file path from `spec`: a file, a run directory holding a selection, or
     shipped:STAGE for the agent or team of that stage that ships with the package."""
     if spec.startswith(SHIPPED):
-        names = shipped_names()
-        if spec[len(SHIPPED):] not in names:
+        stage, names = spec.removeprefix(SHIPPED), shipped_names()
+        if stage not in names:
             raise FileNotFoundError(f"opponent={spec!r} is not allowed: one of "
                                     f"{', '.join(SHIPPED + n for n in names)}")
-        return os.path.join(SHIPPED_DIR, spec[len(SHIPPED):] + ".msgpack")
+        return os.path.join(SHIPPED_DIR, stage + ".msgpack")
     if os.path.isdir(spec):
         path = os.path.join(spec, SELECTED_FILE)
         if not os.path.exists(path):
