@@ -6,8 +6,8 @@
 #   curriculum  training throughput, then the curriculum stage by stage (1v0 and its selection;
 #               1v1; 2v2 with HCT), then the payoff benchmark on the 1v0 pool (run 2026-12-13
 #               on an H200, with a render step since dropped: the device image has no libEGL)
-#   tune        H100 rerun of the throughput rows, CG against Newton in the arena, then 1v0 at
-#               two learning rates with two seeds each (4M steps), then the payoff benchmark
+#   tune        CG against Newton in the arena, 1v0 at lr 1e-4 (two seeds, 4M steps), the payoff
+#               benchmark on its snapshots, 1v0 at lr 3e-4 (the same), then the H100 throughput rows
 set -u
 PLAN=${1:-curriculum}
 J=/tmp/job
@@ -45,17 +45,15 @@ $B 2>&1 | quiet >> "$J/env_sps.log"
 $B --set solver=cg --solver-iterations 3 2>&1 | quiet >> "$J/env_sps.log"
 }
 
-learning_rates() {
-for lr in 0.0001 0.0003; do
-  step "1v0, 2 seeds, actor_lr=critic_lr=$lr, 4M steps"
-  python3 -m mjx_soccer.train stage=1v0 num_seeds=2 total_steps=4000000 actor_lr=$lr critic_lr=$lr \
-    snapshot_every=80000 eval_every=1000000 run_dir=/tmp/cur/lr$lr 2>&1 | quiet >> "$J/curriculum.log"
-done
+learning_rate() {  # $1: actor_lr = critic_lr
+step "1v0, 2 seeds, actor_lr=critic_lr=$1, 4M steps"
+python3 -m mjx_soccer.train stage=1v0 num_seeds=2 total_steps=4000000 actor_lr=$1 critic_lr=$1 \
+  snapshot_every=40000 eval_every=1000000 run_dir=/tmp/cur/lr$1 2>&1 | quiet >> "$J/curriculum.log"
 }
 
 case "$PLAN" in
   curriculum) throughput; curriculum; payoff /tmp/cur/1v0/snapshots ;;
-  tune) throughput; solvers; learning_rates; payoff /tmp/cur/lr0.0003/snapshots ;;
+  tune) solvers; learning_rate 0.0001; payoff /tmp/cur/lr0.0001/snapshots; learning_rate 0.0003; throughput ;;
   *) step "unknown plan $PLAN"; exit 2 ;;
 esac
 step done
