@@ -68,7 +68,7 @@ def population(sources: list[str], cfg: EvaluateConfig):
         try:
             params, n, _, agent_names = load_spec(spec)
         except (OSError, ValueError, KeyError) as e:
-            raise ConfigError(f"source {spec!r} is not allowed: {str(e).splitlines()[0]}") from None
+            raise ConfigError(f"source {str(e).splitlines()[0]}") from None
         path = spec.partition("@")[0]
         if net is not None and n != net:
             raise ConfigError(f"source {spec!r} is not allowed: its network ({n}) differs from the first source's "

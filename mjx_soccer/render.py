@@ -275,14 +275,24 @@ def render(home_spec: str, away_spec: str | None, cfg: RenderConfig, log=print) 
     h, a = int(cfg.format[0]), int(cfg.format[2])
     try:
         env = SoccerEnv(EnvConfig(home=h, away=a, control_timestep=cfg.control_timestep, time_limit=cfg.time_limit))
-        home, home_net, home_names = load_team(home_spec, h)
-        view_indices(home_net, 0, a, h - 1)
-        away, away_net, away_names = None, None, []
-        if a:
-            away, away_net, away_names = load_team(away_spec or home_spec, a)
-            view_indices(away_net, 0, h, a - 1)
-    except (OSError, ValueError, KeyError) as e:
+    except ValueError as e:
         raise ConfigError(str(e).splitlines()[0]) from None
+
+    def team(spec, size, n_opponents, side):
+        try:
+            params, net, names = load_team(spec, size)
+        except (OSError, ValueError, KeyError) as e:
+            raise ConfigError(f"{side} {str(e).splitlines()[0]}") from None
+        try:
+            view_indices(net, 0, n_opponents, size - 1)
+        except ValueError as e:
+            raise ConfigError(f"{side} {spec!r}: {e} (format={cfg.format})") from None
+        return params, net, names
+
+    home, home_net, home_names = team(home_spec, h, a, "HOME")
+    away, away_net, away_names = None, None, []
+    if a:
+        away, away_net, away_names = team(away_spec or home_spec, a, h, "AWAY")
     traj = rollout(env, home_net, away_net, home, away, jax.random.PRNGKey(cfg.seed), cfg.matches, cfg.steps)
     os.makedirs(cfg.out, exist_ok=True)
     painter = Painter(env, cfg.width, cfg.height, cfg.camera)

@@ -38,9 +38,12 @@ def load_opponents(cfg: TrainConfig):
     from mjx_soccer.agents.policy import load_team, view_indices
     try:
         params, net, names = load_team(cfg.opponent, away)
-        view_indices(net, 0, home, away - 1)
     except (OSError, ValueError, KeyError) as e:
-        raise ConfigError(str(e).splitlines()[0]) from None
+        raise ConfigError(f"opponent={str(e).splitlines()[0]}") from None
+    try:
+        view_indices(net, 0, home, away - 1)
+    except ValueError as e:
+        raise ConfigError(f"opponent={cfg.opponent!r}: {e}") from None
     return params, net, names
 
 

@@ -159,7 +159,7 @@ def test_evaluate_writes_payoffs_ratings_and_metrics(curriculum_run, tmp_path):
     (curriculum.main, ["stages=2v2,1v0"], "stages='2v2,1v0'"),
     (curriculum.main, ["1v1.colour=red"], "unknown key '1v1.colour'"),
     (evaluate.main, ["format=3v3", "x.msgpack"], "format='3v3'"),
-    (evaluate.main, ["/no/such/file.msgpack"], "does not exist"),
+    (evaluate.main, ["/no/such/file.msgpack"], "source '/no/such/file.msgpack' does not exist: a run"),
     (select.main, ["/no/such/run"], "holds no config.json"),
 ])
 def test_bad_input_exits_2_with_one_line(main, args, needle, capsys):

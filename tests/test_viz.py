@@ -136,3 +136,17 @@ def test_render_without_the_gl_backend_is_one_line_exit_2():
     assert r.returncode == 2 and "Traceback" not in r.stderr
     lines = [ln for ln in r.stderr.splitlines() if ln.startswith("error:")]
     assert len(lines) == 1 and "MUJOCO_GL=bogus cannot load on this machine" in lines[0]
+
+
+@pytest.mark.parametrize("args, needle", [
+    (["/no/such/run"], "HOME '/no/such/run' does not exist: a run directory or a .msgpack policy file"),
+    (["shipped:1v0", "shipped:2v2"], "AWAY 'shipped:2v2' is not allowed: one of shipped:1v0, shipped:1v1"),
+    (["shipped:1v1", "format=1v0"], "HOME 'shipped:1v1': a network for 1 opponents and 0 teammates cannot play "
+                                    "a match with 0 opponents and 0 teammates (format=1v0)"),
+])
+def test_render_bad_sources_exit_2_naming_the_side(args, needle, capsys):
+    from mjx_soccer import render
+
+    assert render.main(args) == 2
+    err = capsys.readouterr().err.strip()
+    assert needle in err and "\n" not in err and "Traceback" not in err

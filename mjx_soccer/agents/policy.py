@@ -117,17 +117,17 @@ def resolve(spec: str) -> str:
     if spec.startswith(SHIPPED):
         stage, names = spec.removeprefix(SHIPPED), shipped_names()
         if stage not in names:
-            raise FileNotFoundError(f"opponent={spec!r} is not allowed: one of "
+            raise FileNotFoundError(f"{spec!r} is not allowed: one of "
                                     f"{', '.join(SHIPPED + n for n in names)}")
         return os.path.join(SHIPPED_DIR, stage + ".msgpack")
     if os.path.isdir(spec):
         path = os.path.join(spec, SELECTED_FILE)
         if not os.path.exists(path):
-            raise FileNotFoundError(f"opponent={spec!r} is a directory without {SELECTED_FILE}: "
+            raise FileNotFoundError(f"{spec!r} is a directory without {SELECTED_FILE}: "
                                     f"run `python -m mjx_soccer.select {spec}` first, or name a policy file")
         return path
     if not os.path.isfile(spec):
-        raise FileNotFoundError(f"opponent={spec!r} does not exist: a run directory or a .msgpack policy file")
+        raise FileNotFoundError(f"{spec!r} does not exist: a run directory or a .msgpack policy file")
     return spec
 
 
@@ -139,7 +139,7 @@ def load_spec(spec: str):
     params, net, meta, names = load_agents(resolve(path))
     if pick:
         if not pick.isdigit() or int(pick) >= len(names):
-            raise ValueError(f"opponent={spec!r}: the index after @ must be an agent index below {len(names)}")
+            raise ValueError(f"{spec!r}: the index after @ must be an agent index below {len(names)}")
         i = int(pick)
         params, names = jax.tree.map(lambda x: x[i:i + 1], params), [names[i]]
     return params, net, meta, names
@@ -154,5 +154,5 @@ def load_team(spec: str, size: int):
         return params, net, names
     if n == 1:
         return jax.tree.map(lambda x: jnp.repeat(x, size, axis=0), params), net, names * size
-    raise ValueError(f"opponent={spec!r} holds {n} agents ({', '.join(names)}): this stage needs {size}; "
+    raise ValueError(f"{spec!r} holds {n} agents ({', '.join(names)}): this stage needs {size}; "
                      f"pick one with @INDEX")
