@@ -51,9 +51,15 @@ python3 -m mjx_soccer.train stage=1v0 num_seeds=2 total_steps=4000000 actor_lr=$
   snapshot_every=40000 eval_every=1000000 run_dir=/tmp/cur/lr$1 2>&1 | quiet >> "$J/curriculum.log"
 }
 
+gl_probe() {  # issue 5: which EGL pieces the device image has (its libEGL was missing on 2026-12-13)
+step "GL probe"
+{ ldconfig -p | grep -i -E "egl|libGL|osmesa"; find / -xdev \( -name "libEGL*" -o -name "*nvidia*.json" \
+  -o -name "libOSMesa*" \) 2>/dev/null | head -40; } > "$J/gl_probe.log" 2>&1
+}
+
 case "$PLAN" in
   curriculum) throughput; curriculum; payoff /tmp/cur/1v0/snapshots ;;
-  tune) solvers; learning_rate 0.0001; payoff /tmp/cur/lr0.0001/snapshots; learning_rate 0.0003; throughput ;;
+  tune) gl_probe; solvers; learning_rate 0.0001; payoff /tmp/cur/lr0.0001/snapshots; learning_rate 0.0003; throughput ;;
   *) step "unknown plan $PLAN"; exit 2 ;;
 esac
 step done

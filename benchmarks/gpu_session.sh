@@ -20,7 +20,7 @@ collect() {  # the job's logs and every stage's small files, as one $OUT/job.tgz
   # tool returns at most 8 files): logs, the GIF, curriculum.json, each stage's config, metrics,
   # TensorBoard events, selection and selected agent (no checkpoints, snapshots or final policy)
   tar czf "$OUT/.job.tgz" --ignore-failed-read -C /tmp job/steps.log job/train_sps.log job/curriculum.log \
-    job/render.log job/payoff_sps.log job/env_sps.log job/video \
+    job/render.log job/payoff_sps.log job/env_sps.log job/gl_probe.log job/video \
     $(cd /tmp && ls -d cur/curriculum.json cur/*/{config.json,layout.json,metrics.jsonl,sessions.jsonl,selection.json,selected.msgpack,tensorboard} 2>/dev/null) \
     2>/dev/null
   mv "$OUT/.job.tgz" "$OUT/job.tgz"
