@@ -6,8 +6,9 @@
 #   curriculum  training throughput, then the curriculum stage by stage (1v0 and its selection;
 #               1v1; 2v2 with HCT), then the payoff benchmark on the 1v0 pool (run 2026-12-13
 #               on an H200, with a render step since dropped: the device image has no libEGL)
-#   tune        CG against Newton in the arena, 1v0 at lr 1e-4 (two seeds, 4M steps), the payoff
-#               benchmark on its snapshots, 1v0 at lr 3e-4 (the same), then the H100 throughput rows
+#   tune        CG against Newton in the arena; 1v0 (two seeds, 4M steps) at the defaults (lr 3e-4,
+#               batch 4,096), the payoff benchmark on its snapshots, 1v0 at batch 16,384, at lr 1e-3;
+#               then the H100 throughput rows
 set -u
 PLAN=${1:-curriculum}
 J=/tmp/job
@@ -45,21 +46,22 @@ $B 2>&1 | quiet >> "$J/env_sps.log"
 $B --set solver=cg --solver-iterations 3 2>&1 | quiet >> "$J/env_sps.log"
 }
 
-learning_rate() {  # $1: actor_lr = critic_lr
-step "1v0, 2 seeds, actor_lr=critic_lr=$1, 4M steps"
-python3 -m mjx_soccer.train stage=1v0 num_seeds=2 total_steps=4000000 actor_lr=$1 critic_lr=$1 \
-  snapshot_every=40000 eval_every=1000000 run_dir=/tmp/cur/lr$1 2>&1 | quiet >> "$J/curriculum.log"
+learning() {  # $1: actor_lr = critic_lr, $2: batch_size
+step "1v0, 2 seeds, actor_lr=critic_lr=$1, batch_size=$2, 4M steps"
+python3 -m mjx_soccer.train stage=1v0 num_seeds=2 total_steps=4000000 actor_lr=$1 critic_lr=$1 batch_size=$2 \
+  snapshot_every=40000 eval_every=1000000 run_dir=/tmp/cur/lr$1-b$2 2>&1 | quiet >> "$J/curriculum.log"
 }
 
 gl_probe() {  # issue 5: which EGL pieces the device image has (its libEGL was missing on 2026-12-13)
 step "GL probe"
-{ ldconfig -p | grep -i -E "egl|libGL|osmesa"; find / -xdev \( -name "libEGL*" -o -name "*nvidia*.json" \
+{ ldconfig -p | grep -i -E "egl|libGL|osmesa"; timeout 30 find /usr /lib /lib64 /etc /opt \( -name "libEGL*" -o -name "*nvidia*.json" \
   -o -name "libOSMesa*" \) 2>/dev/null | head -40; } > "$J/gl_probe.log" 2>&1
 }
 
 case "$PLAN" in
   curriculum) throughput; curriculum; payoff /tmp/cur/1v0/snapshots ;;
-  tune) gl_probe; solvers; learning_rate 0.0001; payoff /tmp/cur/lr0.0001/snapshots; learning_rate 0.0003; throughput ;;
+  tune) gl_probe; solvers; learning 0.0003 4096; payoff /tmp/cur/lr0.0003-b4096/snapshots; learning 0.0003 16384;
+        learning 0.001 4096; throughput ;;
   *) step "unknown plan $PLAN"; exit 2 ;;
 esac
 step done
