@@ -6,9 +6,9 @@
 #   curriculum  training throughput, then the curriculum stage by stage (1v0 and its selection;
 #               1v1; 2v2 with HCT), then the payoff benchmark on the 1v0 pool (run 2026-12-13
 #               on an H200, with a render step since dropped: the device image has no libEGL)
-#   tune        CG against Newton in the arena; 1v0 (two seeds, 4M steps) at the defaults (lr 3e-4,
-#               batch 4,096), the payoff benchmark on its snapshots, 1v0 at batch 16,384, at lr 1e-3;
-#               then the H100 throughput rows
+#   tune        CG against Newton in the arena; 1v0 (two seeds, 4M steps) at lr 3e-4 (the defaults:
+#               1e-4) and batch 4,096, the payoff benchmark on its snapshots, 1v0 at lr 3e-4 and batch
+#               16,384, at lr 1e-3 and batch 4,096; then the H100 throughput rows
 set -u
 PLAN=${1:-curriculum}
 J=/tmp/job
