@@ -8,6 +8,7 @@ raise ConfigError with one line naming the key or value and what is allowed.
 from __future__ import annotations
 
 import dataclasses
+import math
 import os
 import types
 import typing
@@ -62,6 +63,9 @@ class TrainConfig:
     # TD3 (defaults and checks from TD3Config: the authors' values).
     actor_lr: float = TD3Config.actor_lr
     critic_lr: float = TD3Config.critic_lr
+    lr_per_seed: tuple[float, ...] = ()
+    """One learning rate per seed for its actor and critic, replacing actor_lr and critic_lr: a
+    learning-rate sweep in one compiled program (num_seeds=3 lr_per_seed=1e-4,3e-4,1e-3)."""
     gamma: float = TD3Config.gamma
     tau: float = TD3Config.tau
     """Soft target update rate, applied on policy-update steps."""
@@ -115,6 +119,10 @@ class TrainConfig:
                                 "iters_per_chunk", "eval_episodes", "eval_every", "checkpoint_every",
                                 "snapshot_every", "keep_checkpoints"))
         require_positive(self, ("updates_per_iter", "random_steps", "learning_starts", "devices"), minimum=0)
+        if self.lr_per_seed and len(self.lr_per_seed) != self.num_seeds:
+            bad("lr_per_seed", f"one learning rate per seed: {self.num_seeds} (num_seeds)")
+        if not all(math.isfinite(v) and v >= 0 for v in self.lr_per_seed):
+            bad("lr_per_seed", "non-negative numbers")
         if self.batch_size > self.buffer_size:
             bad("batch_size", f"at most buffer_size={self.buffer_size}")
         if self.num_envs > self.buffer_size:
@@ -191,10 +199,12 @@ def cast_field(cls, name: str, text: str):
         except ValueError:
             raise ConfigError(f"{name}={text!r} is not allowed: a number") from None
     if typing.get_origin(hint) is tuple:
+        item = typing.get_args(hint)[0]
         try:
-            return tuple(int(x) for x in text.strip("()[] ").split(",") if x.strip())
+            return tuple(item(x) for x in text.strip("()[] ").split(",") if x.strip())
         except ValueError:
-            raise ConfigError(f"{name}={text!r} is not allowed: comma-separated integers like 256,256") from None
+            example = "256,256" if item is int else "1e-4,3e-4"
+            raise ConfigError(f"{name}={text!r} is not allowed: comma-separated {item.__name__}s like {example}") from None
     return text
 
 

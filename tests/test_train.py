@@ -71,6 +71,9 @@ def _tensorboard_scalars(logdir: str) -> dict[str, list[tuple[int, float]]]:
     (["preset=huge"], "preset 'huge'"),
     (["control_timestep=0.033"], "control_timestep=0.033"),
     (["es"], "argument 'es'"),
+    (["num_seeds=2", "lr_per_seed=1e-4"], "lr_per_seed=(0.0001,) is not allowed: one learning rate per seed: 2"),
+    (["lr_per_seed=fast"], "lr_per_seed='fast' is not allowed: comma-separated floats like 1e-4,3e-4"),
+    (["head_sizes=32,x"], "head_sizes='32,x' is not allowed: comma-separated ints like 256,256"),
 ])
 def test_bad_overrides_exit_2_with_one_line(args, needle, capsys):
     assert train.main(args) == 2
@@ -139,9 +142,13 @@ def test_scan_matches_a_python_loop_of_iterations():
 def test_seeds_train_side_by_side_independently():
     from mjx_soccer.training.loop import Trainer
 
-    cfg = parse_overrides(["stage=1v0", "preset=smoke", "num_seeds=2", "random_steps=0", "learning_starts=0"])
+    cfg = parse_overrides(["stage=1v0", "preset=smoke", "num_seeds=2", "random_steps=0", "learning_starts=0",
+                           "lr_per_seed=0,1e-3"])
     trainer = Trainer(cfg)
     r = trainer.init(jax.random.PRNGKey(0))
+    critic0 = [np.asarray(x) for x in jax.tree.leaves(r.learners.critic)]
+    lr_actor, lr_critic = trainer.agent.learning_rates(r.learners)
+    assert np.asarray(lr_actor).tolist() == np.asarray(lr_critic).tolist() == [[0.0], [np.float32(1e-3)]]
     leaves = jax.tree.leaves(r.learners.actor)
     assert all(x.shape[:2] == (2, 1) for x in leaves)
     assert any(not np.allclose(x[0], x[1]) for x in leaves)  # per-seed initialisation
@@ -152,6 +159,10 @@ def test_seeds_train_side_by_side_independently():
     assert np.asarray(r.buffers.size[:, :, 0]).tolist() == [[per_device] * 2] * trainer.num_devices
     obs = np.asarray(r.buffers.data.obs[0, :, 0, :per_device])
     assert not np.allclose(obs[0], obs[1]) and np.isfinite(float(m["critic_loss"]))
+    # lr_per_seed: seed 0 (learning rate 0) keeps its critics, seed 1 moves them.
+    critic1 = [np.asarray(x) for x in jax.tree.leaves(r.learners.critic)]
+    assert all(np.array_equal(a[0], b[0]) for a, b in zip(critic0, critic1))
+    assert all(not np.allclose(a[1], b[1]) for a, b in zip(critic0, critic1))
 
 
 def test_loop_updates_the_actor_every_policy_delay_updates():

@@ -73,13 +73,30 @@ class TD3:
         every optimiser step, so that replicated parameters stay identical."""
         self.net, self.cfg, self.axis_name = net, cfg, axis_name
         self.actor_net, self.critic_net, self.first_critic = Actor(net), TwinCritic(net), Critic(net)
-        self.actor_tx, self.critic_tx = optax.adam(cfg.actor_lr), optax.adam(cfg.critic_lr)
+        # The learning rates live in the optimiser states (with_learning_rates sets them per seed).
+        adam = optax.inject_hyperparams(optax.adam)
+        self.actor_tx, self.critic_tx = adam(learning_rate=cfg.actor_lr), adam(learning_rate=cfg.critic_lr)
 
     def init(self, key: jax.Array) -> TD3State:
         actor, critic = init_params(self.net, key)
         return TD3State(actor=actor, critic=critic, target_actor=actor, target_critic=critic,
                         actor_opt=self.actor_tx.init(actor), critic_opt=self.critic_tx.init(critic),
                         step=jnp.zeros((), jnp.int32))
+
+    @staticmethod
+    def with_learning_rates(state: TD3State, actor_lr, critic_lr) -> TD3State:
+        """state whose actor and critic optimisers step at these learning rates from now on
+        (scalars, broadcast over any leading axes of a stacked state)."""
+        def set_lr(opt, lr):
+            old = opt.hyperparams["learning_rate"]
+            lr = jnp.broadcast_to(jnp.asarray(lr, old.dtype), old.shape)
+            return opt._replace(hyperparams={**opt.hyperparams, "learning_rate": lr})
+        return state.replace(actor_opt=set_lr(state.actor_opt, actor_lr), critic_opt=set_lr(state.critic_opt, critic_lr))
+
+    @staticmethod
+    def learning_rates(state: TD3State) -> tuple[jax.Array, jax.Array]:
+        """The (actor, critic) learning rates a state's optimisers step at."""
+        return state.actor_opt.hyperparams["learning_rate"], state.critic_opt.hyperparams["learning_rate"]
 
     def _average(self, grads):
         return grads if self.axis_name is None else jax.lax.pmean(grads, self.axis_name)
