@@ -6,9 +6,10 @@
 #   curriculum  training throughput, then the curriculum stage by stage (1v0 and its selection;
 #               1v1; 2v2 with HCT), then the payoff benchmark on the 1v0 pool (run 2026-12-13
 #               on an H200, with a render step since dropped: the device image has no libEGL)
-#   tune        CG against Newton in the arena; 1v0 (two seeds, 4M steps) at lr 3e-4 (the defaults:
-#               1e-4) and batch 4,096, the payoff benchmark on its snapshots, 1v0 at lr 3e-4 and batch
-#               16,384, at lr 1e-3 and batch 4,096; then the H100 throughput rows
+#   tune        CG against Newton in the arena; 1v0 (4M steps) at batch 4,096 with lr 1e-4 (the
+#               defaults), 3e-4 and 1e-3, two seeds each in one program (lr_per_seed); the payoff
+#               benchmark on its snapshots; 1v0 at batch 16,384 with lr 3e-4 and 1e-3; then the H100
+#               throughput rows
 set -u
 PLAN=${1:-curriculum}
 J=/tmp/job
@@ -46,10 +47,11 @@ $B 2>&1 | quiet >> "$J/env_sps.log"
 $B --set solver=cg --solver-iterations 3 2>&1 | quiet >> "$J/env_sps.log"
 }
 
-learning() {  # $1: actor_lr = critic_lr, $2: batch_size
-step "1v0, 2 seeds, actor_lr=critic_lr=$1, batch_size=$2, 4M steps"
-python3 -m mjx_soccer.train stage=1v0 num_seeds=2 total_steps=4000000 actor_lr=$1 critic_lr=$1 batch_size=$2 \
-  snapshot_every=40000 eval_every=1000000 run_dir=/tmp/cur/lr$1-b$2 2>&1 | quiet >> "$J/curriculum.log"
+learning() {  # $1: batch_size, $2: lr_per_seed (one learning rate per seed, actor and critic)
+n=$(echo "$2" | tr ',' '\n' | wc -l)
+step "1v0, batch_size=$1, $n seeds at lr_per_seed=$2, 4M steps"
+python3 -m mjx_soccer.train stage=1v0 batch_size=$1 num_seeds=$n lr_per_seed=$2 total_steps=4000000 \
+  snapshot_every=40000 eval_every=1000000 run_dir=/tmp/cur/b$1 2>&1 | quiet >> "$J/curriculum.log"
 }
 
 gl_probe() {  # issue 5: which EGL pieces the device image has (its libEGL was missing on 2026-12-13)
@@ -60,8 +62,8 @@ step "GL probe"
 
 case "$PLAN" in
   curriculum) throughput; curriculum; payoff /tmp/cur/1v0/snapshots ;;
-  tune) gl_probe; solvers; learning 0.0003 4096; payoff /tmp/cur/lr0.0003-b4096/snapshots; learning 0.0003 16384;
-        learning 0.001 4096; throughput ;;
+  tune) gl_probe; solvers; learning 4096 0.0001,0.0001,0.0003,0.0003,0.001,0.001; payoff /tmp/cur/b4096/snapshots
+        learning 16384 0.0003,0.0003,0.001,0.001; throughput ;;
   *) step "unknown plan $PLAN"; exit 2 ;;
 esac
 step done
