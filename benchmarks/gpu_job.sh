@@ -8,8 +8,8 @@
 #               on an H200, with a render step since dropped: the device image has no libEGL)
 #   tune        CG against Newton in the arena; 1v0 (4M steps) at batch 4,096 with lr 1e-4 (the
 #               defaults), 3e-4 and 1e-3, two seeds each in one program (lr_per_seed); the payoff
-#               benchmark on its snapshots; 1v0 at batch 16,384 with lr 3e-4 and 1e-3; then the H100
-#               throughput rows
+#               benchmark on its snapshots; a render through NVIDIA's EGL (carry .gl/); 1v0 at batch
+#               16,384 with lr 3e-4 and 1e-3; then the H100 throughput rows
 set -u
 PLAN=${1:-curriculum}
 J=/tmp/job
@@ -60,10 +60,20 @@ step "GL probe"
   -o -name "libOSMesa*" \) 2>/dev/null | head -40; } > "$J/gl_probe.log" 2>&1
 }
 
+render_probe() {  # issue 5: a GIF through the NVIDIA EGL driver, with glvnd's loader carried in .gl/
+nv=$(timeout 30 find /usr/lib /usr/lib64 /lib /usr/local -name "libEGL_nvidia.so.0" 2>/dev/null | head -1)
+if [ -z "$nv" ] || [ ! -f .gl/libEGL.so.1 ]; then step "render probe skipped: libEGL_nvidia '$nv', .gl/ carried?"; return; fi
+step "render probe: EGL through $nv"
+printf '{"file_format_version": "1.0.0", "ICD": {"library_path": "%s"}}\n' "$nv" > "$J/10_nvidia.json"
+LD_LIBRARY_PATH="$PWD/.gl:$(dirname "$nv"):${LD_LIBRARY_PATH:-}" __EGL_VENDOR_LIBRARY_FILENAMES="$J/10_nvidia.json" \
+  MUJOCO_GL=egl timeout 300 python3 -m mjx_soccer.render shipped:1v0 format=1v0 matches=1 seconds=3 mp4=false \
+  gif=true out="$J/video" 2>&1 | quiet >> "$J/render.log"
+}
+
 case "$PLAN" in
   curriculum) throughput; curriculum; payoff /tmp/cur/1v0/snapshots ;;
   tune) gl_probe; solvers; learning 4096 0.0001,0.0001,0.0003,0.0003,0.001,0.001; payoff /tmp/cur/b4096/snapshots
-        learning 16384 0.0003,0.0003,0.001,0.001; throughput ;;
+        render_probe; learning 16384 0.0003,0.0003,0.001,0.001; throughput ;;
   *) step "unknown plan $PLAN"; exit 2 ;;
 esac
 step done

@@ -9,6 +9,9 @@
 # small files to $OUT/job.tgz every 30 s. Chain `watch` calls within the machine's idle limit (30 s) to
 # keep it, and with it the job.
 #
+# .gl/ (carry it for gpu_job.sh's render probe): glvnd's libEGL.so.1, libOpenGL.so.0 and
+# libGLdispatch.so.0 from this machine (cp -L /lib/x86_64-linux-gnu/{libEGL.so.1,libOpenGL.so.0,libGLdispatch.so.0} .gl/);
+# the device image has the NVIDIA driver's libEGL_nvidia but no loader.
 # .whl/ (carry it) holds ../shared/device/fetch-wheels.sh's wheels plus tensorboardX, which the
 # device image lacks: python3 -m pip download --no-deps -d .whl tensorboardX==2.6.5
 set -uo pipefail
