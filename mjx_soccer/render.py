@@ -268,7 +268,7 @@ def write_gif(frames, path: str, fps: float) -> None:
 def render(home_spec: str, away_spec: str | None, cfg: RenderConfig, log=print) -> dict:
     import jax
 
-    from mjx_soccer.agents.policy import load_team, view_indices
+    from mjx_soccer.agents.policy import load_playing_team
     from mjx_soccer.env import SoccerEnv
     from mjx_soccer.env.config import EnvConfig
 
@@ -280,14 +280,9 @@ def render(home_spec: str, away_spec: str | None, cfg: RenderConfig, log=print) 
 
     def team(spec, size, n_opponents, side):
         try:
-            params, net, names = load_team(spec, size)
+            return load_playing_team(spec, size, n_opponents)
         except (OSError, ValueError, KeyError) as e:
             raise ConfigError(f"{side} {str(e).splitlines()[0]}") from None
-        try:
-            view_indices(net, 0, n_opponents, size - 1)
-        except ValueError as e:
-            raise ConfigError(f"{side} {spec!r}: {e} (format={cfg.format})") from None
-        return params, net, names
 
     home, home_net, home_names = team(home_spec, h, a, "HOME")
     away, away_net, away_names = None, None, []

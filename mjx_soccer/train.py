@@ -35,16 +35,11 @@ def load_opponents(cfg: TrainConfig):
         prev = {1: "1v0", 2: "1v1"}[away]
         raise ConfigError(f"stage={cfg.stage} needs opponent=PATH: a {prev} run directory with a selection "
                           f"(python -m mjx_soccer.select RUN_DIR), a {prev} policy file or shipped:{prev}")
-    from mjx_soccer.agents.policy import load_team, view_indices
+    from mjx_soccer.agents.policy import load_playing_team
     try:
-        params, net, names = load_team(cfg.opponent, away)
+        return load_playing_team(cfg.opponent, away, home)
     except (OSError, ValueError, KeyError) as e:
         raise ConfigError(f"opponent={str(e).splitlines()[0]}") from None
-    try:
-        view_indices(net, 0, home, away - 1)
-    except ValueError as e:
-        raise ConfigError(f"opponent={cfg.opponent!r}: {e}") from None
-    return params, net, names
 
 
 def _bar(frac: float, width: int = 24) -> str:

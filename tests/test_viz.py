@@ -142,7 +142,7 @@ def test_render_without_the_gl_backend_is_one_line_exit_2():
     (["/no/such/run"], "HOME '/no/such/run' does not exist: a run directory or a .msgpack policy file"),
     (["shipped:1v0", "shipped:2v2"], "AWAY 'shipped:2v2' is not allowed: one of shipped:1v0, shipped:1v1"),
     (["shipped:1v1", "format=1v0"], "HOME 'shipped:1v1': a network for 1 opponents and 0 teammates cannot play "
-                                    "a match with 0 opponents and 0 teammates (format=1v0)"),
+                                    "a match with 0 opponents and 0 teammates"),
 ])
 def test_render_bad_sources_exit_2_naming_the_side(args, needle, capsys):
     from mjx_soccer import render

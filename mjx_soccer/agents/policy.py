@@ -156,3 +156,14 @@ def load_team(spec: str, size: int):
         return jax.tree.map(lambda x: jnp.repeat(x, size, axis=0), params), net, names * size
     raise ValueError(f"{spec!r} holds {n} agents ({', '.join(names)}): this stage needs {size}; "
                      f"pick one with @INDEX")
+
+
+def load_playing_team(spec: str, size: int, n_opponents: int):
+    """load_team, checked to play a match against n_opponents (ValueError naming spec if its
+    network cannot read that match's observation)."""
+    params, net, names = load_team(spec, size)
+    try:
+        view_indices(net, 0, n_opponents, size - 1)
+    except ValueError as e:
+        raise ValueError(f"{spec!r}: {e}") from None
+    return params, net, names
