@@ -6,10 +6,10 @@
 #   curriculum  training throughput, then the curriculum stage by stage (1v0 and its selection;
 #               1v1; 2v2 with HCT), then the payoff benchmark on the 1v0 pool (run 2026-12-13
 #               on an H200, with a render step since dropped: the device image has no libEGL)
-#   tune        CG against Newton in the arena; 1v0 (4M steps) at batch 4,096 with lr 1e-4 (the
-#               defaults), 3e-4 and 1e-3, two seeds each in one program (lr_per_seed); the payoff
-#               benchmark on its snapshots; a render through NVIDIA's EGL (carry .gl/); 1v0 at batch
-#               16,384 with lr 3e-4 and 1e-3; then the H100 throughput rows
+#   tune        CG against Newton in the arena; the payoff benchmark with random agents (every match
+#               runs to the time limit); 1v0 (4M steps) at batch 4,096 with lr 1e-4 (the defaults),
+#               3e-4 and 1e-3, two seeds each in one program (lr_per_seed); a render through NVIDIA's
+#               EGL (carry .gl/); 1v0 at batch 16,384 with lr 3e-4 and 1e-3; the H100 throughput rows
 set -u
 PLAN=${1:-curriculum}
 J=/tmp/job
@@ -35,14 +35,14 @@ $CUR stages=2v2 control_timestep=0.1 num_envs=4096 batch_size=8192 updates_per_i
   2>&1 | quiet >> "$J/curriculum.log"
 }
 
-payoff() {  # $1: a folder of snapshots
-step "payoff benchmark: 16 agents of $1, 1,000 episodes per pairing"
-python3 benchmarks/payoff_sps.py --pool "$1" --agents 16 --episodes 1000 --slots 32768 2>&1 | quiet >> "$J/payoff_sps.log"
+payoff() {  # $1: a folder of snapshots; none: random agents, whose matches all run to the time limit
+step "payoff benchmark: 16 agents of ${1:-random weights}, 1,000 episodes per pairing"
+python3 benchmarks/payoff_sps.py ${1:+--pool "$1"} --agents 16 --episodes 1000 --slots 32768 2>&1 | quiet >> "$J/payoff_sps.log"
 }
 
 solvers() {
 step "env_sps: Newton (defaults) against CG with 3 iterations"
-B="python3 benchmarks/env_sps.py --scenarios 2v2,1v1 --batch-sizes 16384,65536 --steps 40 --repeats 2 --dm-control-steps 0"
+B="python3 benchmarks/env_sps.py --scenarios 2v2,1v1 --batch-sizes 65536 --steps 40 --repeats 2 --dm-control-steps 0"
 $B 2>&1 | quiet >> "$J/env_sps.log"
 $B --set solver=cg --solver-iterations 3 2>&1 | quiet >> "$J/env_sps.log"
 }
@@ -72,8 +72,8 @@ LD_LIBRARY_PATH="$PWD/.gl:$(dirname "$nv"):${LD_LIBRARY_PATH:-}" __EGL_VENDOR_LI
 
 case "$PLAN" in
   curriculum) throughput; curriculum; payoff /tmp/cur/1v0/snapshots ;;
-  tune) gl_probe; solvers; learning 4096 0.0001,0.0001,0.0003,0.0003,0.001,0.001; payoff /tmp/cur/b4096/snapshots
-        render_probe; learning 16384 0.0003,0.0003,0.001,0.001; throughput ;;
+  tune) gl_probe; solvers; payoff; learning 4096 0.0001,0.0001,0.0003,0.0003,0.001,0.001; render_probe
+        learning 16384 0.0003,0.0003,0.001,0.001; throughput ;;
   *) step "unknown plan $PLAN"; exit 2 ;;
 esac
 step done
