@@ -12,7 +12,8 @@ from mjx_soccer import plot, report
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
-# Runs with MUJOCO_GL=egl in a fresh process (the test process imports mujoco with GL disabled).
+# Runs with MUJOCO_GL=egl or osmesa in a fresh process (the test process imports mujoco with GL
+# disabled).
 RENDER_CHECK = r"""
 import json, sys
 import imageio.v2 as imageio
@@ -46,9 +47,16 @@ print(json.dumps({"clips": clips, "colours": colours, "report": rep}))
 
 
 @pytest.mark.slow
-def test_rendered_clips_have_the_frames_size_and_colours(curriculum_run, tmp_path):
+@pytest.mark.parametrize("backend", ["egl", "osmesa"])
+def test_rendered_clips_have_the_frames_size_and_colours(curriculum_run, tmp_path, backend):
+    """Both headless backends: EGL (a GPU's driver, or Mesa's on a CPU machine) and OSMesa (CPU,
+    the system package libosmesa6; skipped where it is not installed)."""
+    import ctypes.util
+
+    if backend == "osmesa" and not ctypes.util.find_library("OSMesa"):
+        pytest.skip("libOSMesa is not installed (Debian/Ubuntu: apt-get install libosmesa6)")
     root, _, _ = curriculum_run
-    env = dict(os.environ, MUJOCO_GL="egl", JAX_PLATFORMS="cpu", PYTHONPATH=ROOT)
+    env = dict(os.environ, MUJOCO_GL=backend, PYOPENGL_PLATFORM=backend, JAX_PLATFORMS="cpu", PYTHONPATH=ROOT)
     proc = subprocess.run([sys.executable, "-c", RENDER_CHECK, str(tmp_path), os.path.join(root, "1v0")],
                           env=env, capture_output=True, text=True, timeout=900)
     assert proc.returncode == 0, proc.stderr[-3000:]
