@@ -7,7 +7,7 @@
 #               1v1; 2v2 with HCT), then the payoff benchmark on the 1v0 pool (run 2026-12-13
 #               on an H200, with a render step since dropped: the device image has no libEGL)
 #   tune        CG against Newton in the arena; the payoff benchmark with random agents (every match
-#               runs to the time limit); 1v0 (4M steps) at batch 4,096 with lr 1e-4 (the defaults),
+#               runs to the time limit); 1v0 (3M steps) at batch 4,096 with lr 1e-4 (the defaults),
 #               3e-4 and 1e-3, two seeds each in one program (lr_per_seed); a render through NVIDIA's
 #               EGL (carry .gl/); 1v0 at batch 16,384 with lr 3e-4 and 1e-3; the H100 throughput rows
 set -u
@@ -47,10 +47,10 @@ $B 2>&1 | quiet >> "$J/env_sps.log"
 $B --set solver=cg --solver-iterations 3 2>&1 | quiet >> "$J/env_sps.log"
 }
 
-learning() {  # $1: batch_size, $2: lr_per_seed (one learning rate per seed, actor and critic)
+learning() {  # $1: batch_size, $2: lr_per_seed (one learning rate per seed, actor and critic), $3: env steps
 n=$(echo "$2" | tr ',' '\n' | wc -l)
-step "1v0, batch_size=$1, $n seeds at lr_per_seed=$2, 4M steps"
-python3 -m mjx_soccer.train stage=1v0 batch_size=$1 num_seeds=$n lr_per_seed=$2 total_steps=4000000 \
+step "1v0, batch_size=$1, $n seeds at lr_per_seed=$2, $3 steps"
+python3 -m mjx_soccer.train stage=1v0 batch_size=$1 num_seeds=$n lr_per_seed=$2 total_steps=$3 \
   snapshot_every=40000 eval_every=1000000 run_dir=/tmp/cur/b$1 2>&1 | quiet >> "$J/curriculum.log"
 }
 
@@ -72,8 +72,8 @@ LD_LIBRARY_PATH="$PWD/.gl:$(dirname "$nv"):${LD_LIBRARY_PATH:-}" __EGL_VENDOR_LI
 
 case "$PLAN" in
   curriculum) throughput; curriculum; payoff /tmp/cur/1v0/snapshots ;;
-  tune) gl_probe; solvers; payoff; learning 4096 0.0001,0.0001,0.0003,0.0003,0.001,0.001; render_probe
-        learning 16384 0.0003,0.0003,0.001,0.001; throughput ;;
+  tune) gl_probe; solvers; payoff; learning 4096 0.0001,0.0001,0.0003,0.0003,0.001,0.001 3000000; render_probe
+        learning 16384 0.0003,0.0003,0.001,0.001 3000000; throughput ;;
   *) step "unknown plan $PLAN"; exit 2 ;;
 esac
 step done
