@@ -30,6 +30,7 @@ from mjx_soccer.runtime import configure_cpu_threads  # noqa: E402
 
 configure_cpu_threads()
 from mjx_soccer.env import make  # noqa: E402
+from mjx_soccer.env.config import EnvConfig  # noqa: E402
 
 SCENARIOS = {"1v0": (1, 0), "1v1": (1, 1), "2v2": (2, 2)}
 
@@ -115,10 +116,10 @@ def main(argv=None) -> int:
     p.add_argument("--steps", type=int, default=100, help="control steps per timed rollout")
     p.add_argument("--repeats", type=int, default=3)
     p.add_argument("--control-timestep", type=float, default=0.05)
-    p.add_argument("--physics-timestep", type=float, default=0.005)
-    p.add_argument("--solver-iterations", type=int, default=2)
-    p.add_argument("--ls-iterations", type=int, default=4)
-    p.add_argument("--cone", default="elliptic")
+    p.add_argument("--physics-timestep", type=float, default=EnvConfig.physics_timestep)
+    p.add_argument("--solver-iterations", type=int, default=EnvConfig.solver_iterations)
+    p.add_argument("--ls-iterations", type=int, default=EnvConfig.ls_iterations)
+    p.add_argument("--cone", default=EnvConfig.cone)
     p.add_argument("--set", action="append", default=[], metavar="OPTION=VALUE",
                    help="any other env option, e.g. --set implicit_damping=true (repeatable)")
     p.add_argument("--dm-control-steps", type=int, default=200, help="0 skips dm_control")

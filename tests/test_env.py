@@ -82,9 +82,10 @@ def test_solver_option_reaches_the_model():
     from mjx_soccer.env.arena import build_model
     from mjx_soccer.env.config import EnvConfig
 
-    assert build_model(EnvConfig(home=1, away=1)).opt.solver == mujoco.mjtSolver.mjSOL_NEWTON
-    cg = build_model(EnvConfig(home=1, away=1, solver="cg", solver_iterations=5, ls_iterations=3))
-    assert (cg.opt.solver, cg.opt.iterations, cg.opt.ls_iterations) == (mujoco.mjtSolver.mjSOL_CG, 5, 3)
+    default = build_model(EnvConfig(home=1, away=1)).opt
+    assert (default.solver, default.iterations, default.ls_iterations) == (mujoco.mjtSolver.mjSOL_CG, 3, 4)
+    newton = build_model(EnvConfig(home=1, away=1, solver="newton", solver_iterations=5, ls_iterations=3))
+    assert (newton.opt.solver, newton.opt.iterations, newton.opt.ls_iterations) == (mujoco.mjtSolver.mjSOL_NEWTON, 5, 3)
 
 
 def test_derived_config():
@@ -284,7 +285,7 @@ def test_mirror_symmetry(compiled, home, away):
     """Swap the teams and rotate the field by pi: observations and rewards swap.
 
     Observations are compared exactly on the same states; rewards (1e-3) and positions (5 mm)
-    after steps loosely, since the two copies' physics differ by rounding (the Newton solver couples every
+    after steps loosely, since the two copies' physics differ by rounding (the solver couples every
     constraint of a match, and a permuted match rounds differently: seen 0.2 % on one turn rate).
     """
     c = compiled(home, away)
@@ -303,7 +304,7 @@ def test_mirror_symmetry(compiled, home, away):
 
 
 def test_no_nan_over_long_random_rollouts(compiled):
-    """Default solver settings (2 Newton iterations) stay finite over 30 s of random play."""
+    """Default solver settings (3 CG iterations) stay finite over 30 s of random play."""
     c = compiled(2, 2)
     env = c.env
 

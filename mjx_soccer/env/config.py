@@ -54,10 +54,11 @@ class EnvConfig:
     """Let the ball collide with the walkers' head boxes (only reachable by a flying ball)."""
     full_ball_condim: bool = False
     """Give ball-walker and ball-post contacts dm_control's condim 6 instead of 3."""
-    solver: str = "newton"
-    """Constraint solver: 'newton' or 'cg' (conjugate gradient: cheaper iterations, more of them)."""
-    solver_iterations: int = 2
-    """Solver iterations per physics step (Newton: 1 diverges; see benchmarks/RESULTS.md)."""
+    solver: str = "cg"
+    """Constraint solver: 'cg' (conjugate gradient) or 'newton'. CG with 3 iterations passes the
+    parity tests and ran 1.43-1.44x faster than Newton with 2 on an H100 (benchmarks/RESULTS.md)."""
+    solver_iterations: int = 3
+    """Solver iterations per physics step (CG: 2 fails parity; Newton: 2 passes, 1 diverges)."""
     ls_iterations: int = 4
     """Line-search iterations per solver iteration."""
     cone: str = "elliptic"
