@@ -73,6 +73,8 @@ def main(argv=None) -> int:
             payoff, pairings = payoff_matrix(matches, params, teams, jax.random.PRNGKey(call), args.episodes,
                                              ordered=ordered)
             times.append(time.perf_counter() - t0)
+            if call == 0:  # known before the warm call: a run cut short still reports it
+                print(f"# first call ({'ordered' if ordered else 'unordered'}): {times[0]:.1f} s", flush=True)
         ratings, _ = nash_averaging(payoff)
         pairs = len(pairings["pairs"])
         mean_len = float(np.mean(pairings["episode_length"]))
