@@ -1,6 +1,6 @@
 """Prints the side-by-side parity table (dm_control vs mjx_soccer) that the README shows.
 
-    python benchmarks/parity_table.py            # default settings and the 0.00625 s physics step
+    python benchmarks/parity_table.py            # defaults, Newton, and the 0.00625 s physics step
     python benchmarks/parity_table.py --variant solver=cg,solver_iterations=4 --variant ls_iterations=2
 
 Each --variant is a comma-separated list of EnvConfig options (as env_sps --set takes them),
@@ -16,7 +16,8 @@ from mjx_soccer.runtime import configure_cpu_threads  # noqa: E402
 configure_cpu_threads()
 from mjx_soccer import parity  # noqa: E402
 
-VARIANTS = {"mjx_soccer": {}, "mjx_soccer, physics 0.00625 s": dict(physics_timestep=0.00625)}
+VARIANTS = {"mjx_soccer": {}, "Newton, 2 iterations": dict(solver="newton", solver_iterations=2),
+            "physics 0.00625 s, Newton 2": dict(physics_timestep=0.00625, solver="newton", solver_iterations=2)}
 
 
 def main() -> int:

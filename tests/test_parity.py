@@ -12,8 +12,12 @@ from mjx_soccer import parity  # noqa: E402
 
 VARIANTS = {
     "default": dict(),
-    # The coarser physics step offered for speed (8 substeps per 0.05 s control step).
-    "physics 0.00625 s": pytest.param(dict(physics_timestep=0.00625), marks=pytest.mark.slow),
+    # The coarser physics step offered for speed (8 substeps per 0.05 s control step): it passes
+    # with Newton's 2 iterations, not with CG's 3 or 4 (benchmarks/RESULTS.md).
+    "physics 0.00625 s, Newton": pytest.param(dict(physics_timestep=0.00625, solver="newton", solver_iterations=2),
+                                              marks=pytest.mark.slow),
+    # The arena's solver before CG became the default.
+    "Newton, 2 iterations": pytest.param(dict(solver="newton", solver_iterations=2), marks=pytest.mark.slow),
 }
 
 
