@@ -6,10 +6,11 @@
 #   curriculum  training throughput, then the curriculum stage by stage (1v0 and its selection;
 #               1v1; 2v2 with HCT), then the payoff benchmark on the 1v0 pool (run 2026-12-13
 #               on an H200, with a render step since dropped: the device image has no libEGL)
-#   tune        CG against Newton in the arena; the payoff benchmark with random agents (every match
-#               runs to the time limit); a render through NVIDIA's EGL (carry .gl/); 1v0 (2M steps)
-#               at batch 4,096 with lr 3e-4 and 1e-3 (the defaults: 1e-4), two seeds each in one
-#               program (lr_per_seed); the same sweep at batch 16,384; the H100 throughput rows
+#   tune        a render through NVIDIA's EGL (carry .gl/); 1v0 (3M steps) at batch 4,096 with lr
+#               1e-4 (the defaults), 3e-4 and 1e-3, two seeds each in one program (lr_per_seed);
+#               the payoff benchmark with random agents (every match runs to the time limit); the
+#               sweep at batch 16,384; the throughput rows. Its first call (2026-12-13, H100) ran
+#               the GL probe, CG against Newton (now the `solvers` plan) and the payoff's start.
 set -u
 PLAN=${1:-curriculum}
 J=/tmp/job
@@ -72,8 +73,9 @@ LD_LIBRARY_PATH="$PWD/.gl:$(dirname "$nv"):${LD_LIBRARY_PATH:-}" __EGL_VENDOR_LI
 
 case "$PLAN" in
   curriculum) throughput; curriculum; payoff /tmp/cur/1v0/snapshots ;;
-  tune) gl_probe; solvers; payoff; render_probe; learning 4096 0.0003,0.0003,0.001,0.001 2000000
-        learning 16384 0.0003,0.0003,0.001,0.001 2000000; throughput ;;
+  tune) gl_probe; render_probe; learning 4096 0.0001,0.0001,0.0003,0.0003,0.001,0.001 3000000; payoff
+        learning 16384 0.0003,0.0003,0.001,0.001 3000000; throughput ;;
+  solvers) solvers ;;
   *) step "unknown plan $PLAN"; exit 2 ;;
 esac
 step done
