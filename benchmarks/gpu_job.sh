@@ -42,10 +42,10 @@ python3 benchmarks/payoff_sps.py ${1:+--pool "$1"} --agents 16 --episodes 1000 -
 }
 
 solvers() {
-step "env_sps: Newton (defaults) against CG with 3 iterations"
+step "env_sps: Newton with 2 iterations against CG with 3 (the defaults)"
 B="python3 benchmarks/env_sps.py --scenarios 2v2,1v1 --batch-sizes 65536 --steps 40 --repeats 2 --dm-control-steps 0"
+$B --set solver=newton --solver-iterations 2 2>&1 | quiet >> "$J/env_sps.log"
 $B 2>&1 | quiet >> "$J/env_sps.log"
-$B --set solver=cg --solver-iterations 3 2>&1 | quiet >> "$J/env_sps.log"
 }
 
 learning() {  # $1: batch_size, $2: lr_per_seed (one learning rate per seed, actor and critic), $3: env steps
