@@ -52,8 +52,10 @@ def test_sharded_training_matches_the_single_device_run_of_the_same_total_batch(
     for k in ("critic_loss", "actor_loss", "q", "reward"):
         np.testing.assert_allclose(float(m_sharded[k]), float(m_single[k]), rtol=1e-4, atol=1e-6)
     assert float(ev_sharded["episodes"][0]) == float(ev_single["episodes"][0]) == 4
+    # Whole 30 s matches: the two programs' rounding drifts over 600 steps (seen with the CG solver:
+    # 1.4e-5 on a mean of per-step speeds of order 1 that cancels to -0.003).
     np.testing.assert_allclose(np.asarray(ev_sharded["vel_to_ball/home"]), np.asarray(ev_single["vel_to_ball/home"]),
-                               rtol=1e-4, atol=1e-5)
+                               rtol=1e-4, atol=1e-4)
 
 
 def test_device_counts_that_do_not_divide_the_sizes_are_refused():
