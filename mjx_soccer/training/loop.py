@@ -111,13 +111,10 @@ class Trainer:
     def init(self, key: jax.Array) -> Runner:
         cfg, D = self.cfg, self.num_devices
         seeds = jax.vmap(lambda s: jax.random.fold_in(key, s))(jnp.arange(cfg.num_seeds))
-        lrs = jnp.asarray(cfg.lr_per_seed or [jnp.nan] * cfg.num_seeds, jnp.float32)
 
-        def one(k, lr):
+        def one(k):
             k_env, k_learn, k_run = jax.random.split(k, 3)
             learners = jax.vmap(self.agent.init)(jax.random.split(k_learn, self.num_learners))
-            if cfg.lr_per_seed:
-                learners = self.agent.with_learning_rates(learners, lr, lr)
             return learners, k_run, jax.random.split(k_env, D)  # env keys: one per device
 
         def shard(k_env):  # one device's matches and buffers of one seed
@@ -128,15 +125,18 @@ class Trainer:
             buf = replay.init_buffer(cfg.buffer_size // D, example)
             return env, jax.tree.map(lambda x: jnp.broadcast_to(x, (self.env.num_players,) + x.shape), buf)
 
-        def build(seeds, lrs):
-            learners, k_run, k_env = jax.vmap(one)(seeds, lrs)  # k_env: [S, D]
+        def build(seeds):
+            learners, k_run, k_env = jax.vmap(one)(seeds)  # k_env: [S, D]
+            if cfg.lr_per_seed:  # [S, 1]: seed s's rate for all its learners
+                lr = jnp.asarray(cfg.lr_per_seed, jnp.float32)[:, None]
+                learners = self.agent.with_learning_rates(learners, lr, lr)
             env, buffers = jax.vmap(jax.vmap(shard))(jnp.swapaxes(k_env, 0, 1))  # [D, S, ...]
             return Runner(env=env, learners=learners, buffers=buffers, key=k_run,
                           iteration=jnp.zeros((), jnp.int32), returns=jnp.zeros((D, cfg.num_seeds, self.local_envs)))
 
         # Built directly into the mesh's shardings (on several hosts each process computes only
         # its own devices' shares).
-        runner = jax.jit(build, out_shardings=self.shardings(jax.eval_shape(build, seeds, lrs)))(seeds, lrs)
+        runner = jax.jit(build, out_shardings=self.shardings(jax.eval_shape(build, seeds)))(seeds)
         # Distinct device buffers for every leaf (targets start equal to the online networks), so
         # that the whole runner can be donated; placed with the shardings the chunk's outputs have,
         # so that the second chunk does not compile again.
