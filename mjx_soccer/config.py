@@ -60,9 +60,11 @@ class TrainConfig:
     """Uniform random actions for the first env steps of each seed (the authors': 50k in 1v0)."""
     learning_starts: int = 10_000
     """Env steps before the first update (the authors': 10k)."""
-    # TD3 (defaults and checks from TD3Config: the authors' values).
-    actor_lr: float = TD3Config.actor_lr
-    critic_lr: float = TD3Config.critic_lr
+    # TD3 (defaults and checks from TD3Config: the authors' values, except the learning rates).
+    actor_lr: float = 3e-4
+    """The authors' 1e-4 is for batches of 256; at batch_size=4096, 3e-4 and 1e-3 learn 1v0
+    about ten times faster than 1e-4 (benchmarks/RESULTS.md, fifth session)."""
+    critic_lr: float = 3e-4
     lr_per_seed: tuple[float, ...] = ()
     """One learning rate per seed for its actor and critic, replacing actor_lr and critic_lr: a
     learning-rate sweep in one compiled program (num_seeds=3 lr_per_seed=1e-4,3e-4,1e-3)."""
