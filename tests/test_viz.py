@@ -27,7 +27,9 @@ rep = render.render(source, None, cfg, log=lambda *_: None)
 clips = []
 for v in rep["videos"]:
     frames = imageio.mimread(v["mp4"], memtest=False)
-    clips.append({"frames": len(frames), "shape": list(frames[0].shape), "std": float(np.std(frames[0]))})
+    banner = frames[0][2:10, 60:100].reshape(-1, 3)  # the score/clock box, top centre
+    clips.append({"frames": len(frames), "shape": list(frames[0].shape), "std": float(np.std(frames[0])),
+                  "banner_dark": float(np.mean(banner.max(1) < 60)), "banner_bright": float(np.mean(banner.min(1) > 150))})
 
 # Known positions: home player left, away player right, ball above the centre, on a 22 x 16.5 pitch.
 env = make(1, 1)
@@ -42,7 +44,15 @@ pix = painter.project(np.array([[-8.0, -4.0, 0.5], [8.0, -4.0, 0.5], [0.0, 5.0, 
 painter.close()
 colours = [img[int(round(r)) - 1:int(round(r)) + 2, int(round(c)) - 1:int(round(c)) + 2].reshape(-1, 3).mean(0).tolist()
            for c, r in pix]
-print(json.dumps({"clips": clips, "colours": colours, "report": rep}))
+# The tracking camera follows the ball: moved to the far corner, it is still near the frame's centre.
+q[lay.ball_qpos:lay.ball_qpos + 3] = (15.0, -9.0, 0.35)
+painter = render.Painter(env, 320, 240, "track")
+img = painter.frame(q, np.array([22.0, 16.5]))
+(bc, br), = painter.project(np.array([[15.0, -9.0, 0.35]]))
+painter.close()
+track = {"ball_px": [float(bc), float(br)],
+         "ball_rgb": img[int(round(br)) - 1:int(round(br)) + 2, int(round(bc)) - 1:int(round(bc)) + 2].reshape(-1, 3).mean(0).tolist()}
+print(json.dumps({"clips": clips, "colours": colours, "track": track, "report": rep}))
 """
 
 
@@ -70,6 +80,10 @@ def test_rendered_clips_have_the_frames_size_and_colours(curriculum_run, tmp_pat
     assert away[0] > away[1] + 60 and away[0] > away[2] + 60  # red
     assert max(ball) - min(ball) < 25 and min(ball) > 90  # white under the arena's light: a neutral grey
     assert grass[1] > grass[0] + 30 and grass[1] > grass[2] + 30  # green
+    assert all(c["banner_dark"] > 0.3 and c["banner_bright"] > 0.02 for c in res["clips"])  # white text on black
+    (col, row), rgb = res["track"]["ball_px"], res["track"]["ball_rgb"]
+    assert abs(col - 160) < 40 and abs(row - 120) < 40  # the tracked ball stays near the centre
+    assert max(rgb) - min(rgb) < 25 and min(rgb) > 90
 
 
 @pytest.mark.slow
