@@ -10,7 +10,11 @@
 #               1e-4 (the defaults), 3e-4 and 1e-3, two seeds each in one program (lr_per_seed);
 #               the payoff benchmark with random agents (every match runs to the time limit); the
 #               sweep at batch 16,384; the throughput rows. Its first call (2026-12-13, H100) ran
-#               the GL probe, CG against Newton (now the `solvers` plan) and the payoff's start.
+#               the GL probe, CG against Newton (now the `solvers` plan) and the payoff's start;
+#               its second (2026-12-13, H200) all but the batch-16,384 sweep's end and the throughput.
+#   learn       the training profile (1v0 defaults with a kernel trace, 4 seeds, bf16 matmuls,
+#               1v1); 1v0 at the 3e-4 default: 3 seeds at reuse 256 (5M steps) and 2 seeds at
+#               4,096 matches, reuse 64 (16M steps); the payoff benchmark on the first one's pool.
 set -u
 PLAN=${1:-curriculum}
 J=/tmp/job
@@ -71,11 +75,31 @@ LD_LIBRARY_PATH="$PWD/.gl:$(dirname "$nv"):${LD_LIBRARY_PATH:-}" __EGL_VENDOR_LI
   gif=true out="$J/video" 2>&1 | quiet >> "$J/render.log"
 }
 
+profile() {  # issue 3: where an iteration's time goes (benchmarks/train_profile.py), kernels from a trace
+P="python3 benchmarks/train_profile.py --json $J/profile.jsonl"
+step "train_profile: 1v0 defaults (with a trace), 4 seeds, bf16 matmuls, 1v1 4096 x 8192 x 32"
+{ $P --trace /tmp/trace_1v0
+  $P --num-seeds 4 --parts chunk
+  JAX_DEFAULT_MATMUL_PRECISION=bfloat16 $P --parts chunk
+  $P --stage 1v1 --num-envs 4096 --batch-size 8192 --updates 32 --iters 5 --trace /tmp/trace_1v1; } 2>&1 | quiet >> "$J/profile.log"
+rm -rf /tmp/trace_1v0 /tmp/trace_1v1
+}
+
+learn() {  # issue 3's 10-minute question at the 3e-4 default: reuse 256 (3 seeds) against reuse 64 (2 seeds)
+T1="python3 -m mjx_soccer.train stage=1v0 eval_every=1000000 snapshot_every=80000"
+step "1v0 defaults (reuse 256), 3 seeds, 5M steps"
+$T1 num_seeds=3 total_steps=5000000 run_dir=/tmp/cur/r256 2>&1 | quiet >> "$J/curriculum.log"
+step "1v0 at 4,096 matches, 32 x 8,192 (reuse 64), 2 seeds, 16M steps"
+$T1 num_seeds=2 num_envs=4096 batch_size=8192 updates_per_iter=32 total_steps=16000000 eval_every=2000000 \
+  run_dir=/tmp/cur/r64 2>&1 | quiet >> "$J/curriculum.log"
+}
+
 case "$PLAN" in
   curriculum) throughput; curriculum; payoff /tmp/cur/1v0/snapshots ;;
   tune) gl_probe; render_probe; learning 4096 0.0001,0.0001,0.0003,0.0003,0.001,0.001 3000000; payoff
         learning 16384 0.0003,0.0003,0.001,0.001 3000000; throughput ;;
   solvers) solvers ;;
+  learn) profile; learn; payoff /tmp/cur/r256/snapshots ;;
   *) step "unknown plan $PLAN"; exit 2 ;;
 esac
 step done

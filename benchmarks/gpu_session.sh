@@ -22,8 +22,7 @@ B="python3 benchmarks/env_sps.py --steps 40 --repeats 2 --dm-control-steps 0 --j
 collect() {  # the job's logs and every stage's small files, as one $OUT/job.tgz (the device
   # tool returns at most 8 files): logs, the GIF, curriculum.json, each stage's config, metrics,
   # TensorBoard events, selection and selected agent (no checkpoints, snapshots or final policy)
-  tar czf "$OUT/.job.tgz" --ignore-failed-read -C /tmp job/steps.log job/train_sps.log job/curriculum.log \
-    job/render.log job/payoff_sps.log job/env_sps.log job/gl_probe.log job/video \
+  tar czf "$OUT/.job.tgz" --ignore-failed-read -C /tmp $(cd /tmp && ls job/*.log job/*.jsonl 2>/dev/null) job/video \
     $(cd /tmp && ls -d cur/curriculum.json cur/*/{config.json,layout.json,metrics.jsonl,sessions.jsonl,selection.json,selected.msgpack,tensorboard} 2>/dev/null) \
     2>/dev/null
   mv "$OUT/.job.tgz" "$OUT/job.tgz"

@@ -3,8 +3,9 @@
     python benchmarks/payoff_sps.py --pool runs/x/snapshots --agents 16 --episodes 1000
     python benchmarks/payoff_sps.py --agents 4 --episodes 8 --slots 64        # random agents (CPU check)
 
-Takes --agents snapshots spread evenly over --pool (or random-weight 1v0 agents without a pool:
-they rarely score, so every match runs to the time limit, the worst case), plays them in 1v1
+Takes --agents agents spread evenly over the snapshots of --pool (every seed's agent of each
+file; without a pool, random-weight 1v0 agents: they rarely score, so every match runs to the
+time limit, the worst case), plays them in 1v1
 (--format) for --episodes matches per pairing, unordered (each pair once) and, with --ordered,
 every ordered pairing (agents x agents), and prints the wall-clock including compilation (the
 issue's figure), the warm wall-clock of a second call and match-steps/s.
@@ -40,10 +41,12 @@ def population(args):
         files = sorted(glob.glob(os.path.join(args.pool, "*.msgpack")))
         if not files:
             raise SystemExit(f"error: --pool {args.pool!r} holds no *.msgpack policy files")
-        picks = [files[i] for i in np.linspace(0, len(files) - 1, args.agents).round().astype(int)]
-        loaded = [load_agents(f) for f in picks]
-        params = jax.tree.map(lambda *xs: jnp.concatenate([x[:1] for x in xs]), *[p for p, *_ in loaded])
-        return params, loaded[0][1], [os.path.basename(f) for f in picks]
+        loaded = [load_agents(f) for f in files]  # (params [N, ...], net, meta, names): N seeds x learners
+        every = [(p, f"{os.path.basename(f)}:{name}") for f, (p, _, _, names) in zip(files, loaded)
+                 for p, name in zip([jax.tree.map(lambda x, i=i: x[i], p) for i in range(len(names))], names)]
+        picks = [every[i] for i in np.linspace(0, len(every) - 1, args.agents).round().astype(int)]
+        params = jax.tree.map(lambda *xs: jnp.stack(xs), *[p for p, _ in picks])
+        return params, loaded[0][1], [name for _, name in picks]
     net = NetworkConfig(n_opponents=0)
     params = jax.vmap(lambda k: init_params(net, k)[0])(jax.random.split(jax.random.PRNGKey(0), args.agents))
     return params, net, [f"random{i}" for i in range(args.agents)]
