@@ -27,8 +27,9 @@ def command(doc: str, body, argv: list[str] | None, *, needs_args: bool = True) 
         print(doc)
         return 0 if args else 2
     try:
-        from mjx_soccer.runtime import configure_cpu_threads
+        from mjx_soccer.runtime import configure_compile_cache, configure_cpu_threads
         configure_cpu_threads()
+        configure_compile_cache()
         return body(args) or 0
     except ConfigError as e:
         print(f"error: {str(e).splitlines()[0]}", file=sys.stderr)

@@ -15,3 +15,21 @@ def configure_cpu_threads() -> None:
     missing = [f for f in _CPU_FLAGS if f.split("=")[0] not in flags]
     if missing:
         os.environ["XLA_FLAGS"] = " ".join([flags, *missing]).strip()
+
+
+def configure_compile_cache() -> str | None:
+    """Turns on JAX's persistent compilation cache for the commands, so that a second run of the
+    same shapes loads its programs instead of compiling them (MJX programs take 20-60 s).
+
+    The cache lives in $XDG_CACHE_HOME/mjx_soccer/jax (default ~/.cache/mjx_soccer/jax). A cache
+    directory set already, in Python or by JAX's own JAX_COMPILATION_CACHE_DIR (empty: no cache),
+    is kept. Returns the directory in use (None: none)."""
+    import jax
+
+    if "JAX_COMPILATION_CACHE_DIR" in os.environ or jax.config.jax_compilation_cache_dir:
+        return jax.config.jax_compilation_cache_dir or None
+    root = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    path = os.path.join(root, "mjx_soccer", "jax")
+    jax.config.update("jax_compilation_cache_dir", path)
+    jax.config.update("jax_persistent_cache_min_compile_time_secs", 1.0)
+    return path

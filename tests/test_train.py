@@ -108,7 +108,8 @@ def test_resume_gives_the_uninterrupted_result(smoke_run, tmp_path):
 @pytest.mark.slow
 def test_killed_run_resumes_from_its_last_checkpoint(tmp_path):
     cmd = [sys.executable, "-m", "mjx_soccer.train", "stage=1v0", "preset=smoke", f"run_dir={tmp_path}"]
-    env = dict(os.environ, JAX_PLATFORMS="cpu", PYTHONPATH=ROOT)
+    env = dict(os.environ, JAX_PLATFORMS="cpu", PYTHONPATH=ROOT, XDG_CACHE_HOME=str(tmp_path / "xdg"))
+    env.pop("JAX_COMPILATION_CACHE_DIR", None)  # the command's own default cache, under XDG_CACHE_HOME
     proc = subprocess.Popen(cmd, cwd=ROOT, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     ckpt = tmp_path / "checkpoints" / "40"
     deadline = time.time() + 600
@@ -117,6 +118,7 @@ def test_killed_run_resumes_from_its_last_checkpoint(tmp_path):
     proc.send_signal(signal.SIGKILL)
     proc.wait()
     assert ckpt.exists()
+    assert os.listdir(tmp_path / "xdg" / "mjx_soccer" / "jax")  # the chunk's program, for the next run to load
     log = []
     summary = train.run(parse_overrides(["stage=1v0", "preset=smoke", f"run_dir={tmp_path}"]), log=log.append)
     assert log[0].startswith("resuming") and summary["finished"]
@@ -191,3 +193,12 @@ def test_loop_updates_the_actor_every_policy_delay_updates():
     for a, b in zip(after1[:n_actor], after2[:n_actor]):
         assert all(not np.allclose(a[s], b[s]) for s in range(2))
     assert float(m2["actor_loss"]) != 0.0
+
+
+def test_commands_keep_a_compile_cache_set_already():
+    """The commands turn on a persistent compile cache (the killed-run test sees the default one
+    filled) but keep one configured before them, here the test session's."""
+    from mjx_soccer.runtime import configure_compile_cache
+
+    before = jax.config.jax_compilation_cache_dir
+    assert before and configure_compile_cache() == before == jax.config.jax_compilation_cache_dir
