@@ -23,13 +23,20 @@ def configure_compile_cache() -> str | None:
 
     The cache lives in $XDG_CACHE_HOME/mjx_soccer/jax (default ~/.cache/mjx_soccer/jax). A cache
     directory set already, in Python or by JAX's own JAX_COMPILATION_CACHE_DIR (empty: no cache),
-    is kept. Returns the directory in use (None: none)."""
+    is kept; a directory that cannot be written leaves the cache off. Returns the directory in
+    use (None: none)."""
     import jax
 
     if "JAX_COMPILATION_CACHE_DIR" in os.environ or jax.config.jax_compilation_cache_dir:
         return jax.config.jax_compilation_cache_dir or None
     root = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
     path = os.path.join(root, "mjx_soccer", "jax")
+    try:  # a home that cannot be written (some containers) runs without a cache
+        os.makedirs(path, exist_ok=True)
+    except OSError:
+        return None
+    if not os.access(path, os.W_OK):
+        return None
     jax.config.update("jax_compilation_cache_dir", path)
     jax.config.update("jax_persistent_cache_min_compile_time_secs", 1.0)
     return path

@@ -202,3 +202,18 @@ def test_commands_keep_a_compile_cache_set_already():
 
     before = jax.config.jax_compilation_cache_dir
     assert before and configure_compile_cache() == before == jax.config.jax_compilation_cache_dir
+
+
+def test_compile_cache_default_place_and_an_unwritable_home(tmp_path):
+    code = "from mjx_soccer.runtime import configure_compile_cache as c; print(c())"
+    blocker = tmp_path / "a_file"
+    blocker.write_text("")
+    out = []
+    for xdg in (tmp_path / "xdg", blocker):  # a cache home under a file cannot be created
+        env = dict(os.environ, XDG_CACHE_HOME=str(xdg), PYTHONPATH=ROOT, JAX_PLATFORMS="cpu")
+        env.pop("JAX_COMPILATION_CACHE_DIR", None)
+        proc = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=120)
+        assert proc.returncode == 0, proc.stderr[-2000:]
+        out.append(proc.stdout.strip().splitlines()[-1])
+    assert out == [str(tmp_path / "xdg" / "mjx_soccer" / "jax"), "None"]
+    assert (tmp_path / "xdg" / "mjx_soccer" / "jax").is_dir()
