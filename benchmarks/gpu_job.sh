@@ -12,9 +12,10 @@
 #               sweep at batch 16,384; the throughput rows. Its first call (2026-12-13, H100) ran
 #               the GL probe, CG against Newton (now the `solvers` plan) and the payoff's start;
 #               its second (2026-12-13, H200) all but the batch-16,384 sweep's end and the throughput.
-#   learn       the training profile (1v0 defaults with a kernel trace, 4 seeds, bf16 matmuls,
-#               1v1); 1v0 at the 3e-4 default: 3 seeds at reuse 256 (5M steps) and 2 seeds at
-#               4,096 matches, reuse 64 (16M steps); the payoff benchmark on the first one's pool.
+#   learn       the training profile of the 1v0 defaults with a kernel trace; 1v0 at the 3e-4
+#               default, 3 seeds at reuse 256 (5M steps); the profile of 4 seeds, bf16 matmuls and
+#               1v1; 1v0 with 2 seeds at 4,096 matches, reuse 64 (16M steps); the payoff benchmark
+#               on the first run's pool (trained agents: matches end at the first goal).
 set -u
 PLAN=${1:-curriculum}
 J=/tmp/job
@@ -77,18 +78,26 @@ LD_LIBRARY_PATH="$PWD/.gl:$(dirname "$nv"):${LD_LIBRARY_PATH:-}" __EGL_VENDOR_LI
 
 profile() {  # issue 3: where an iteration's time goes (benchmarks/train_profile.py), kernels from a trace
 P="python3 benchmarks/train_profile.py --json $J/profile.jsonl"
-step "train_profile: 1v0 defaults (with a trace), 4 seeds, bf16 matmuls, 1v1 4096 x 8192 x 32"
-{ $P --trace /tmp/trace_1v0
-  $P --num-seeds 4 --parts chunk
-  JAX_DEFAULT_MATMUL_PRECISION=bfloat16 $P --parts chunk
-  $P --stage 1v1 --num-envs 4096 --batch-size 8192 --updates 32 --iters 5 --trace /tmp/trace_1v1; } 2>&1 | quiet >> "$J/profile.log"
-rm -rf /tmp/trace_1v0 /tmp/trace_1v1
+step "train_profile: 1v0 defaults, with a trace"
+$P --trace /tmp/trace_1v0 2>&1 | quiet >> "$J/profile.log"; rm -rf /tmp/trace_1v0
 }
 
-learn() {  # issue 3's 10-minute question at the 3e-4 default: reuse 256 (3 seeds) against reuse 64 (2 seeds)
+profile_more() {
+P="python3 benchmarks/train_profile.py --json $J/profile.jsonl"
+step "train_profile: 1v0 with 4 seeds, 1v0 with bf16 matmuls, 1v1 4096 x 8192 x 32 with a trace"
+{ $P --num-seeds 4 --parts chunk
+  JAX_DEFAULT_MATMUL_PRECISION=bfloat16 $P --parts chunk
+  $P --stage 1v1 --num-envs 4096 --batch-size 8192 --updates 32 --iters 5 --trace /tmp/trace_1v1; } 2>&1 | quiet >> "$J/profile.log"
+rm -rf /tmp/trace_1v1
+}
+
 T1="python3 -m mjx_soccer.train stage=1v0 eval_every=1000000 snapshot_every=80000"
+learn256() {  # issue 3's 10-minute question at the 3e-4 default, reuse 256
 step "1v0 defaults (reuse 256), 3 seeds, 5M steps"
 $T1 num_seeds=3 total_steps=5000000 run_dir=/tmp/cur/r256 2>&1 | quiet >> "$J/curriculum.log"
+}
+
+learn64() {  # the same at 4,096 matches and reuse 64
 step "1v0 at 4,096 matches, 32 x 8,192 (reuse 64), 2 seeds, 16M steps"
 $T1 num_seeds=2 num_envs=4096 batch_size=8192 updates_per_iter=32 total_steps=16000000 eval_every=2000000 \
   run_dir=/tmp/cur/r64 2>&1 | quiet >> "$J/curriculum.log"
@@ -99,7 +108,7 @@ case "$PLAN" in
   tune) gl_probe; render_probe; learning 4096 0.0001,0.0001,0.0003,0.0003,0.001,0.001 3000000; payoff
         learning 16384 0.0003,0.0003,0.001,0.001 3000000; throughput ;;
   solvers) solvers ;;
-  learn) profile; learn; payoff /tmp/cur/r256/snapshots ;;
+  learn) profile; learn256; profile_more; learn64; payoff /tmp/cur/r256/snapshots ;;
   *) step "unknown plan $PLAN"; exit 2 ;;
 esac
 step done
