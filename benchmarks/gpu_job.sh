@@ -22,7 +22,7 @@ J=/tmp/job
 cd "$J/repo" || exit 1
 export PYTHONPATH=/tmp/site:$PWD PYTHONUNBUFFERED=1
 step() { echo "[$(date +%T)] $*" >> "$J/steps.log"; }
-quiet() { grep -v -e warp -e "^$" ; }
+quiet() { grep -v -e "Failed to import warp" -e "Failed to import mujoco_warp" -e "^$" ; }  # MJX's notes on MuJoCo Warp
 
 throughput() {
 step "train_sps 1v0 defaults; 1v1 4096 x 8192 x 32"

@@ -55,7 +55,8 @@ def _median_time(fn, repeats: int) -> float:
 
 def _trainer(args, **overrides) -> Trainer:
     tokens = [f"stage={args.stage}", f"num_envs={args.num_envs}", f"batch_size={args.batch_size}",
-              f"updates_per_iter={args.updates}", f"buffer_size={args.buffer_size}", f"num_seeds={args.num_seeds}",
+              f"updates_per_iter={args.updates}", f"num_seeds={args.num_seeds}",
+              *([f"buffer_size={args.buffer_size}"] if args.buffer_size else []),
               "random_steps=0", "learning_starts=0", f"total_steps={args.num_envs * 1000}", *args.set]
     tokens += [f"{k}={v}" for k, v in overrides.items()]
     return Trainer(parse_overrides(tokens))
@@ -139,9 +140,10 @@ def summarize_trace(trace_dir: str, top: int) -> dict:
         return {"error": f"no device events in {files[-1]}"}
     stream = max(streams, key=lambda t: len(by_thread[t]))
     evs = sorted(by_thread[stream], key=lambda e: (e["ts"], -e["dur"]))
-    # Leaves only: an event the next one starts inside encloses it (CPU threads nest executor,
-    # loop and fusion events; GPU kernels do not nest).
-    evs = [e for e, nxt in zip(evs, evs[1:] + [None]) if nxt is None or nxt["ts"] >= e["ts"] + e["dur"]]
+    # Leaves only: drop an event that encloses the next one (CPU threads nest executor, loop and
+    # fusion events; GPU kernels do not nest, and one that merely overlaps the next is kept).
+    evs = [e for e, nxt in zip(evs, evs[1:] + [None])
+           if nxt is None or nxt["ts"] + nxt["dur"] > e["ts"] + e["dur"]]
     busy = _union_us([(e["ts"], e["ts"] + e["dur"]) for e in evs])
     span = max(e["ts"] + e["dur"] for e in evs) - min(e["ts"] for e in evs)
     per = collections.defaultdict(lambda: [0, 0.0])
@@ -163,7 +165,7 @@ def main(argv=None) -> int:
     p.add_argument("--batch-size", type=int, default=4096)
     p.add_argument("--updates", type=int, default=64, help="updates per iteration per learner")
     p.add_argument("--num-seeds", type=int, default=1)
-    p.add_argument("--buffer-size", type=int, default=1_000_000)
+    p.add_argument("--buffer-size", type=int, default=None, help="default: the stage's (configs/)")
     p.add_argument("--iters", type=int, default=10, help="iterations per timed chunk")
     p.add_argument("--repeats", type=int, default=3)
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="any TrainConfig override")

@@ -62,8 +62,8 @@ class TrainConfig:
     """Env steps before the first update (the authors': 10k)."""
     # TD3 (defaults and checks from TD3Config: the authors' values, except the learning rates).
     actor_lr: float = 3e-4
-    """The authors' 1e-4 is for batches of 256; at batch_size=4096, 3e-4 and 1e-3 learn 1v0
-    about ten times faster than 1e-4 (benchmarks/RESULTS.md, fifth session)."""
+    """The authors' 1e-4 is for batches of 256; at batch_size=4096, 3e-4 and 1e-3 gave 1v0
+    about ten times the success of 1e-4 after 3M steps (benchmarks/RESULTS.md, fifth session)."""
     critic_lr: float = 3e-4
     lr_per_seed: tuple[float, ...] = ()
     """One learning rate per seed for its actor and critic, replacing actor_lr and critic_lr: a

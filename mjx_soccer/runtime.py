@@ -24,7 +24,8 @@ def configure_compile_cache() -> str | None:
     The cache lives in $XDG_CACHE_HOME/mjx_soccer/jax (default ~/.cache/mjx_soccer/jax). A cache
     directory set already, in Python or by JAX's own JAX_COMPILATION_CACHE_DIR (empty: no cache),
     is kept; a directory that cannot be written leaves the cache off. Returns the directory in
-    use (None: none)."""
+    use (None: none). JAX settles on its cache at the process's first compilation, so call this
+    before anything compiles (the commands do)."""
     import jax
 
     if "JAX_COMPILATION_CACHE_DIR" in os.environ or jax.config.jax_compilation_cache_dir:
@@ -38,5 +39,4 @@ def configure_compile_cache() -> str | None:
     if not os.access(path, os.W_OK):
         return None
     jax.config.update("jax_compilation_cache_dir", path)
-    jax.config.update("jax_persistent_cache_min_compile_time_secs", 1.0)
     return path

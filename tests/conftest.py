@@ -8,6 +8,8 @@ os.environ.setdefault("JAX_PLATFORMS", "cpu")
 os.environ["XLA_FLAGS"] = os.environ.get("XLA_FLAGS", "") + " --xla_force_host_platform_device_count=2"
 configure_cpu_threads()
 os.environ.setdefault("MUJOCO_GL", "disable")
+# The same compile cache for the commands the tests start as subprocesses (they read it from here).
+os.environ.setdefault("JAX_COMPILATION_CACHE_DIR", os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".jax_cache"))
 
 import jax  # noqa: E402
 import pytest  # noqa: E402

@@ -26,8 +26,11 @@ def test_trace_summary_reads_the_busiest_gpu_stream(tmp_path):
             {"ph": "M", "pid": 2, "tid": 8, "name": "thread_name", "args": {"name": "Stream #8(MemcpyH2D)"}}]
     kernels = [("gemm", 0, 30), ("loop_fusion", 40, 5), ("gemm", 50, 30), ("loop_fusion", 90, 10)]
     events = meta + [{"ph": "X", "pid": 2, "tid": 7, "ts": ts, "dur": dur, "name": n} for n, ts, dur in kernels]
-    events += [{"ph": "X", "pid": 2, "tid": 8, "ts": 0, "dur": 1, "name": "copy"},
-               {"ph": "X", "pid": 1, "tid": 10, "ts": 0, "dur": 500, "name": "PjitFunction(chunk)"}]
+    events += [{"ph": "X", "pid": 2, "tid": 8, "ts": 0, "dur": 1, "name": "copy"}]
+    # A host thread has more events than any GPU stream: it must not be the one read.
+    events += [{"ph": "M", "pid": 1, "tid": 11, "name": "thread_name", "args": {"name": "tf_XLAEigen"}}]
+    events += [{"ph": "X", "pid": 1, "tid": 11, "ts": 10 * i, "dur": 5, "name": "host work"} for i in range(9)]
+    events += [{"ph": "X", "pid": 1, "tid": 10, "ts": 0, "dur": 500, "name": "PjitFunction(chunk)"}]
     _write_trace(tmp_path, events)
     r = train_profile.summarize_trace(str(tmp_path), top=5)
     assert r["stream"] == "/device:GPU:0 / Stream #7(Compute)"
