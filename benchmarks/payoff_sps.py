@@ -42,11 +42,12 @@ def population(args):
         if not files:
             raise SystemExit(f"error: --pool {args.pool!r} holds no *.msgpack policy files")
         loaded = [load_agents(f) for f in files]  # (params [N, ...], net, meta, names): N seeds x learners
-        every = [(p, f"{os.path.basename(f)}:{name}") for f, (p, _, _, names) in zip(files, loaded)
-                 for p, name in zip([jax.tree.map(lambda x, i=i: x[i], p) for i in range(len(names))], names)]
-        picks = [every[i] for i in np.linspace(0, len(every) - 1, args.agents).round().astype(int)]
-        params = jax.tree.map(lambda *xs: jnp.stack(xs), *[p for p, _ in picks])
-        return params, loaded[0][1], [name for _, name in picks]
+        every = [(j, i, f"{os.path.basename(f)}:{name}") for j, (f, (_, _, _, names)) in enumerate(zip(files, loaded))
+                 for i, name in enumerate(names)]
+        picks = [every[k] for k in np.linspace(0, len(every) - 1, args.agents).round().astype(int)]
+        params = jax.tree.map(lambda *xs: jnp.stack(xs),
+                              *[jax.tree.map(lambda x, i=i: x[i], loaded[j][0]) for j, i, _ in picks])
+        return params, loaded[0][1], [name for _, _, name in picks]
     net = NetworkConfig(n_opponents=0)
     params = jax.vmap(lambda k: init_params(net, k)[0])(jax.random.split(jax.random.PRNGKey(0), args.agents))
     return params, net, [f"random{i}" for i in range(args.agents)]

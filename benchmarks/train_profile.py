@@ -65,10 +65,8 @@ def _trainer(args, **overrides) -> Trainer:
 def _updates_fn(trainer: Trainer):
     """A jitted function: the loop's updates_per_iter updates on a runner's buffers -> learners."""
     def run(runner):
-        def one_device(r):
-            learners, metrics = trainer._update_learners(r, r.key)
-            return learners, metrics
-        return trainer._on_devices(one_device, (runner,), (_spec(runner),), (P(), P()))
+        return trainer._on_devices(lambda r: trainer._update_learners(r, r.key), (runner,), (_spec(runner),),
+                                   (P(), P()))
     return jax.jit(run)
 
 
