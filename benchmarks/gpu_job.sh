@@ -13,9 +13,9 @@
 #               the GL probe, CG against Newton (now the `solvers` plan) and the payoff's start;
 #               its second (2026-12-13, H200) all but the batch-16,384 sweep's end and the throughput.
 #   learn       the training profile of the 1v0 defaults with a kernel trace; 1v0 at the 3e-4
-#               default, 3 seeds at reuse 256 (5M steps); the profile of 4 seeds, bf16 matmuls and
-#               1v1; 1v0 with 2 seeds at 4,096 matches, reuse 64 (16M steps); the payoff benchmark
-#               on the first run's pool (trained agents: matches end at the first goal).
+#               default, 3 seeds at reuse 256 (5M steps); the payoff benchmark on that run's pool
+#               (trained agents: matches end at the first goal); 1v0 with 2 seeds at 4,096 matches,
+#               reuse 64 (16M steps); the profile of 4 seeds, bf16 matmuls and 1v1.
 set -u
 PLAN=${1:-curriculum}
 J=/tmp/job
@@ -108,7 +108,7 @@ case "$PLAN" in
   tune) gl_probe; render_probe; learning 4096 0.0001,0.0001,0.0003,0.0003,0.001,0.001 3000000; payoff
         learning 16384 0.0003,0.0003,0.001,0.001 3000000; throughput ;;
   solvers) solvers ;;
-  learn) profile; learn256; profile_more; learn64; payoff /tmp/cur/r256/snapshots ;;
+  learn) profile; learn256; payoff /tmp/cur/r256/snapshots; learn64; profile_more ;;
   *) step "unknown plan $PLAN"; exit 2 ;;
 esac
 step done
