@@ -15,7 +15,12 @@
 #   learn       the training profile of the 1v0 defaults with a kernel trace; 1v0 at the 3e-4
 #               default, 3 seeds at reuse 256 (5M steps); the payoff benchmark on that run's pool
 #               (trained agents: matches end at the first goal); 1v0 with 2 seeds at 4,096 matches,
-#               reuse 64 (16M steps); the profile of 4 seeds, bf16 matmuls and 1v1.
+#               reuse 64 (16M steps); the profile of 4 seeds, bf16 matmuls and 1v1. Its one call
+#               (2026-12-13, H100) ran the first profile and 3M steps of the second before the
+#               machine was taken back.
+#   speed       the 1v0 defaults' chunk time as built and with XLA's CUDA-graph command buffers
+#               extended to while loops and conditionals; then one 1v0 seed at the defaults (8M
+#               steps, evaluated every 1M), with the flags if they were faster.
 set -u
 PLAN=${1:-curriculum}
 J=/tmp/job
@@ -103,11 +108,28 @@ $T1 num_seeds=2 num_envs=4096 batch_size=8192 updates_per_iter=32 total_steps=16
   run_dir=/tmp/cur/r64 2>&1 | quiet >> "$J/curriculum.log"
 }
 
+CMDBUF="--xla_gpu_enable_command_buffer=FUSION,CUBLAS,CUBLASLT,CUSTOM_CALL,CUDNN,WHILE,CONDITIONAL"
+speed() {  # issue 3: the profile shows the GPU idle 44 % of a chunk (launch-bound updates)
+P="python3 benchmarks/train_profile.py --parts chunk --json $J/speed.jsonl"
+step "train_profile 1v0 defaults: as built, then XLA_FLAGS=$CMDBUF"
+$P 2>&1 | quiet >> "$J/profile.log"
+XLA_FLAGS="$CMDBUF" $P 2>&1 | quiet >> "$J/profile.log"
+flags=$(python3 - "$J/speed.jsonl" "$CMDBUF" <<'PY'
+import json, sys
+rows = [json.loads(l) for l in open(sys.argv[1])]
+print(sys.argv[2] if len(rows) == 2 and rows[1]["env_sps"] > 1.05 * rows[0]["env_sps"] else "")
+PY
+)
+step "1v0 defaults, 1 seed, 8M steps, XLA_FLAGS='$flags'"
+XLA_FLAGS="$flags" $T1 eval_every=1000000 run_dir=/tmp/cur/s1 2>&1 | quiet >> "$J/curriculum.log"
+}
+
 case "$PLAN" in
   curriculum) throughput; curriculum; payoff /tmp/cur/1v0/snapshots ;;
   tune) gl_probe; render_probe; learning 4096 0.0001,0.0001,0.0003,0.0003,0.001,0.001 3000000; payoff
         learning 16384 0.0003,0.0003,0.001,0.001 3000000; throughput ;;
   solvers) solvers ;;
+  speed) speed ;;
   learn) profile; learn256; payoff /tmp/cur/r256/snapshots; learn64; profile_more ;;
   *) step "unknown plan $PLAN"; exit 2 ;;
 esac

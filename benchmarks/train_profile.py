@@ -175,8 +175,10 @@ def main(argv=None) -> int:
     args = p.parse_args(argv)
     dev = jax.devices()[0]
     print(f"# device: {dev.device_kind} ({dev.platform}), jax {jax.__version__}, "
-          f"matmul precision {jax.config.jax_default_matmul_precision or 'default'}")
+          f"matmul precision {jax.config.jax_default_matmul_precision or 'default'}, "
+          f"XLA_FLAGS={os.environ.get('XLA_FLAGS', '')!r}")
     r = profile(args)
+    r["xla_flags"] = os.environ.get("XLA_FLAGS", "")
     print(f"\n{'stage':>5} {'envs':>6} {'batch':>6} {'upd/it':>6} {'seeds':>5} {'env steps/s':>12} "
           f"{'chunk s':>8} {'collect s':>9} {'updates s':>9} {'critic s':>8} {'ms/update':>9} "
           f"{'actor share':>11} {'collect share':>13}")
