@@ -18,9 +18,10 @@
 #               reuse 64 (16M steps); the profile of 4 seeds, bf16 matmuls and 1v1. Its one call
 #               (2026-12-13, H100) ran the first profile and 3M steps of the second before the
 #               machine was taken back.
-#   speed       the 1v0 defaults' chunk time as built and with XLA's CUDA-graph command buffers
-#               extended to while loops and conditionals; then one 1v0 seed at the defaults (8M
-#               steps, evaluated every 1M), with the flags if they were faster.
+#   speed       the 1v0 defaults' profile (updates grouped, and with a cond per update); the chunk
+#               time with XLA's CUDA-graph command buffers extended to while loops and
+#               conditionals; then one 1v0 seed at the defaults (8M steps, evaluated every 1M),
+#               with the flags if they were faster.
 set -u
 PLAN=${1:-curriculum}
 J=/tmp/job
@@ -110,10 +111,10 @@ $T1 num_seeds=2 num_envs=4096 batch_size=8192 updates_per_iter=32 total_steps=16
 
 CMDBUF="--xla_gpu_enable_command_buffer=FUSION,CUBLAS,CUBLASLT,CUSTOM_CALL,CUDNN,WHILE,CONDITIONAL"
 speed() {  # issue 3: the profile shows the GPU idle 44 % of a chunk (launch-bound updates)
-P="python3 benchmarks/train_profile.py --parts chunk --json $J/speed.jsonl"
-step "train_profile 1v0 defaults: as built, then XLA_FLAGS=$CMDBUF"
+P="python3 benchmarks/train_profile.py --json $J/speed.jsonl"
+step "train_profile 1v0 defaults: as built, then its chunk with XLA_FLAGS=$CMDBUF"
 $P 2>&1 | quiet >> "$J/profile.log"
-XLA_FLAGS="$CMDBUF" $P 2>&1 | quiet >> "$J/profile.log"
+XLA_FLAGS="$CMDBUF" $P --parts chunk 2>&1 | quiet >> "$J/profile.log"
 flags=$(python3 - "$J/speed.jsonl" "$CMDBUF" <<'PY'
 import json, sys
 rows = [json.loads(l) for l in open(sys.argv[1])]

@@ -8,10 +8,14 @@ Times, each compiled on its own and run after a warm-up (median of --repeats):
   chunk       train_chunk: --iters iterations of stepping, storing and --updates updates;
   collection  the same chunk with updates_per_iter=0 (acting, env steps, buffer writes);
   updates     --updates TD3 updates of every seed and learner on filled buffers (the loop's own
-              _update_learners: ES sampling, critic steps, every policy_delay-th an actor step);
-  critic      the same with the actor never due (sampling and critic steps only).
-From them: ms per update, the actor step's share, and the collection's share of a chunk
-(`--parts chunk` times the chunk alone, one compilation instead of four).
+              _update_learners: ES sampling, critic steps, every policy_delay-th an actor step;
+              groups of policy_delay critic steps and an actor step where the delay divides);
+  cond        the same updates with a lax.cond on the step count deciding each actor step (the
+              loop's way when the delay does not divide --updates);
+  critic      the same with the actor never due (sampling and critic steps only, a cond each).
+From them: ms per update, the actor step's share (1 - critic / cond: both decide by a cond),
+and the collection's share of a chunk (`--parts chunk` times the chunk alone, one compilation
+instead of five).
 
 --trace DIR also records one chunk with jax.profiler (DIR holds TensorBoard's and Perfetto's
 files) and prints the device's busiest kernels from it: calls, total ms, share of the busy time,
@@ -62,11 +66,11 @@ def _trainer(args, **overrides) -> Trainer:
     return Trainer(parse_overrides(tokens))
 
 
-def _updates_fn(trainer: Trainer):
+def _updates_fn(trainer: Trainer, grouped: bool | None = None):
     """A jitted function: the loop's updates_per_iter updates on a runner's buffers -> learners."""
     def run(runner):
-        return trainer._on_devices(lambda r: trainer._update_learners(r, r.key), (runner,), (_spec(runner),),
-                                   (P(), P()))
+        return trainer._on_devices(lambda r: trainer._update_learners(r, r.key, grouped), (runner,),
+                                   (_spec(runner),), (P(), P()))
     return jax.jit(run)
 
 
@@ -82,21 +86,23 @@ def profile(args) -> dict:
 
     nan = float("nan")
     t_chunk = _median_time(chunk, args.repeats)  # also fills the buffers for the update timings
-    t_collect = t_updates = t_critic = nan
+    t_collect = t_updates = t_cond = t_critic = nan
     if args.parts == "all":
         collector = _trainer(args, updates_per_iter=0)
         t_collect = _median_time(lambda: chunk(collector), args.repeats)
         upd = _updates_fn(trainer)
         t_updates = _median_time(lambda: jax.block_until_ready(upd(state["runner"])), args.repeats)
+        cond = _updates_fn(trainer, grouped=False)
+        t_cond = _median_time(lambda: jax.block_until_ready(cond(state["runner"])), args.repeats)
         critic_only = _updates_fn(_trainer(args, policy_delay=10 ** 9))
         t_critic = _median_time(lambda: jax.block_until_ready(critic_only(state["runner"])), args.repeats)
     cfg = trainer.cfg
     steps = args.iters * cfg.num_envs * cfg.num_seeds
     out = dict(stage=args.stage, num_envs=cfg.num_envs, batch=cfg.batch_size, updates=cfg.updates_per_iter,
                seeds=cfg.num_seeds, learners=trainer.num_learners, chunk_s=t_chunk, collection_s=t_collect,
-               updates_s=t_updates, critic_s=t_critic, env_sps=steps / t_chunk,
+               updates_s=t_updates, cond_s=t_cond, critic_s=t_critic, env_sps=steps / t_chunk,
                ms_per_update=1e3 * t_updates / max(cfg.updates_per_iter, 1),
-               actor_share=1.0 - t_critic / t_updates, collection_share=t_collect / t_chunk)
+               actor_share=1.0 - t_critic / t_cond, collection_share=t_collect / t_chunk)
     if args.trace:
         os.makedirs(args.trace, exist_ok=True)
         with jax.profiler.trace(args.trace, create_perfetto_trace=True):
@@ -180,13 +186,14 @@ def main(argv=None) -> int:
     r = profile(args)
     r["xla_flags"] = os.environ.get("XLA_FLAGS", "")
     print(f"\n{'stage':>5} {'envs':>6} {'batch':>6} {'upd/it':>6} {'seeds':>5} {'env steps/s':>12} "
-          f"{'chunk s':>8} {'collect s':>9} {'updates s':>9} {'critic s':>8} {'ms/update':>9} "
+          f"{'chunk s':>8} {'collect s':>9} {'updates s':>9} {'cond s':>8} {'critic s':>8} {'ms/update':>9} "
           f"{'actor share':>11} {'collect share':>13}")
     def cell(v, width, fmt):  # parts not timed (--parts chunk) print as a dash
         return f"{'-' if v != v else format(v, fmt):>{width}}"
     print(f"{r['stage']:>5} {r['num_envs']:>6} {r['batch']:>6} {r['updates']:>6} {r['seeds']:>5} "
           f"{r['env_sps']:>12,.0f} {r['chunk_s']:>8.3f} {cell(r['collection_s'], 9, '.3f')} "
-          f"{cell(r['updates_s'], 9, '.4f')} {cell(r['critic_s'], 8, '.4f')} {cell(r['ms_per_update'], 9, '.3f')} "
+          f"{cell(r['updates_s'], 9, '.4f')} {cell(r['cond_s'], 8, '.4f')} {cell(r['critic_s'], 8, '.4f')} "
+          f"{cell(r['ms_per_update'], 9, '.3f')} "
           f"{cell(r['actor_share'], 11, '.1%')} {cell(r['collection_share'], 13, '.1%')}")
     k = r.get("kernels")
     if k and "error" not in k:

@@ -195,6 +195,44 @@ def test_loop_updates_the_actor_every_policy_delay_updates():
     assert float(m2["actor_loss"]) != 0.0
 
 
+def test_grouped_updates_compute_what_the_cond_on_the_step_count_does():
+    """When policy_delay divides updates_per_iter the loop's updates run as groups of critic
+    steps and one actor step, without a lax.cond; the learners come out as the cond path's (1v1,
+    so the batches mix both buffers under ES, and two seeds)."""
+    from jax.sharding import PartitionSpec as P
+
+    from mjx_soccer.agents import replay
+    from mjx_soccer.training.loop import Trainer, _spec
+
+    cfg = parse_overrides(["stage=1v1", "preset=smoke", "num_seeds=2", "updates_per_iter=4", "policy_delay=2"])
+    trainer = Trainer(cfg)
+    r = trainer.init(jax.random.PRNGKey(2))
+    # Fill every buffer (devices, seeds, players) with 100 random transitions through replay.add.
+    data = r.buffers.data
+    shape = lambda x: data.obs.shape[:3] + (100,) + x.shape[4:]  # noqa: E731
+    k = jax.random.split(jax.random.PRNGKey(3), 5)
+    trans = data._replace(obs=jax.random.uniform(k[0], shape(data.obs), minval=-1.0),
+                          action=jax.random.uniform(k[1], shape(data.action), minval=-1.0),
+                          reward=jax.random.normal(k[2], shape(data.reward)),
+                          next_obs=jax.random.uniform(k[3], shape(data.next_obs), minval=-1.0),
+                          terminated=jax.random.bernoulli(k[4], 0.2, shape(data.terminated)))
+    r = r.replace(buffers=jax.vmap(jax.vmap(jax.vmap(replay.add)))(r.buffers, trans))
+
+    def updates(grouped):
+        fn = lambda rr: trainer._on_devices(lambda x: trainer._update_learners(x, x.key, grouped), (rr,),  # noqa: E731
+                                            (_spec(rr),), (P(), P()))
+        return jax.jit(fn)(r)
+
+    (grouped, m_g), (cond, m_c) = updates(True), updates(False)
+    assert np.asarray(grouped.step).tolist() == np.asarray(cond.step).tolist() == [[4], [4]]  # [seeds, learners]
+    for a, b in zip(jax.tree.leaves(grouped), jax.tree.leaves(cond)):
+        np.testing.assert_allclose(np.asarray(a), np.asarray(b), rtol=1e-5, atol=1e-6)
+    moved = [not np.allclose(a, b) for a, b in zip(jax.tree.leaves(grouped.actor), jax.tree.leaves(r.learners.actor))]
+    assert all(moved)
+    for k in ("critic_loss", "actor_loss", "q"):
+        assert float(m_g[k]) == pytest.approx(float(m_c[k]), rel=1e-5) and float(m_g[k]) != 0.0
+
+
 def test_commands_keep_a_compile_cache_set_already():
     """The commands turn on a persistent compile cache (the killed-run test sees the default one
     filled) but keep one configured before them, here the test session's."""

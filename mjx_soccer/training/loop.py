@@ -202,16 +202,24 @@ class Trainer:
         L, players = self.num_learners, self.env.num_players
         return [[l] + (list(range(L, players)) if self.cfg.es else []) for l in range(L)]
 
-    def _update_learners(self, runner: Runner, keys):
+    def _update_learners(self, runner: Runner, keys, grouped: bool | None = None):
         """updates_per_iter TD3 updates for every seed and learner (ES batches where switched on).
 
-        keys: [S], one per seed. Every learner of every seed updates in lockstep, so one unbatched
-        step count decides the delayed actor update for all of them: a real lax.cond, where
-        TD3.update under vmap would compute the actor step every time and discard half of them.
+        keys: [S], one per seed. Every learner of every seed updates in lockstep, so one step count
+        decides the delayed actor update for all of them. Every iteration with updates runs all
+        updates_per_iter of them, so when policy_delay divides updates_per_iter (the defaults) the
+        step count at an iteration's start is a multiple of policy_delay and the pattern is fixed:
+        the scan runs groups of policy_delay critic steps and one actor step, with no lax.cond (on
+        a GPU a cond copies its predicate to the host and waits, once per update). Otherwise
+        (grouped=False, or a delay that does not divide) a lax.cond on the step count decides,
+        which TD3.update under vmap could not do without computing the actor step every time.
         """
         cfg, L, agent = self.cfg, self.num_learners, self.agent
         sources = self.es_sources()
         local_batch = cfg.batch_size // self.num_devices
+        delay, U = agent.cfg.policy_delay, cfg.updates_per_iter
+        if grouped is None:
+            grouped = U % delay == 0
 
         def critic_seed(learners, buffers, k):  # one seed: learners [L, ...], buffers [P, ...]
             ks = jax.random.split(k, 2 * L)
@@ -229,10 +237,26 @@ class Trainer:
             learners, batch, metrics = jax.vmap(critic_seed)(learners, runner.buffers, k)
             due = agent.actor_due(learners.step.reshape(-1)[0])
             learners, a_loss = jax.lax.cond(due, actor_all, lambda l, _: (l, jnp.zeros(())), learners, batch)
-            return learners, {**metrics, "actor_loss": a_loss}
+            return learners, {**metrics, "actor_loss": a_loss, "actor_steps": due.astype(jnp.float32)}
 
-        k_upd = jax.vmap(lambda k: jax.random.split(_device_key(k), cfg.updates_per_iter))(keys)  # [S, U]
-        learners, metrics = jax.lax.scan(one_update, runner.learners, jnp.swapaxes(k_upd, 0, 1))
+        def one_group(learners, k):  # k: [delay, S]; the actor steps on the group's last batch
+            metrics = []
+            for j in range(delay):
+                learners, batch, m = jax.vmap(critic_seed)(learners, runner.buffers, k[j])
+                metrics.append(m)
+            learners, a_loss = actor_all(learners, batch)
+            return learners, {**jax.tree.map(lambda *xs: jnp.mean(jnp.stack(xs)), *metrics),
+                              "actor_loss": a_loss, "actor_steps": jnp.ones(())}
+
+        k_upd = jax.vmap(lambda k: jax.random.split(_device_key(k), U))(keys)  # [S, U]
+        k_upd = jnp.swapaxes(k_upd, 0, 1)  # [U, S]
+        if grouped:
+            learners, metrics = jax.lax.scan(one_group, runner.learners, k_upd.reshape((U // delay, delay) + k_upd.shape[1:]))
+        else:
+            learners, metrics = jax.lax.scan(one_update, runner.learners, k_upd)
+        # The actor loss is the mean over the updates that stepped the actor (0 when none did).
+        n_actor = jnp.sum(metrics.pop("actor_steps"))
+        metrics["actor_loss"] = jnp.sum(metrics["actor_loss"]) / jnp.maximum(n_actor, 1.0)
         return learners, jax.tree.map(lambda m: jax.lax.pmean(jnp.mean(m), AXIS), metrics)
 
     def iteration(self, runner: Runner, opponents=None) -> tuple[Runner, dict]:
