@@ -60,6 +60,11 @@ class TrainConfig:
     """Uniform random actions for the first env steps of each seed (the authors': 50k in 1v0)."""
     learning_starts: int = 10_000
     """Env steps before the first update (the authors': 10k)."""
+    stagger_starts: bool = True
+    """Start each match's clock at a uniformly random step of the time limit (only its first
+    episode is shorter; kick-offs are as always), so that the parallel matches' time limits fall
+    on different iterations instead of all on the same one (a training curve would otherwise
+    swing with the time limit's period until goals spread the matches out)."""
     # TD3 (defaults and checks from TD3Config: the authors' values, except the learning rates).
     actor_lr: float = 3e-4
     """The authors' 1e-4 is for batches of 256; at batch_size=4096, 3e-4 and 1e-3 gave 1v0

@@ -195,6 +195,20 @@ def test_loop_updates_the_actor_every_policy_delay_updates():
     assert float(m2["actor_loss"]) != 0.0
 
 
+def test_stagger_starts_spreads_the_first_time_limits_and_keeps_the_kick_offs():
+    from mjx_soccer.training.loop import Trainer
+
+    runners = {}
+    for stagger in ("true", "false"):
+        cfg = parse_overrides(["stage=1v0", "preset=smoke", "num_envs=64", f"stagger_starts={stagger}"])
+        runners[stagger] = Trainer(cfg).init(jax.random.PRNGKey(0))
+    limit = Trainer(cfg).env.cfg.max_episode_steps  # smoke: 2 s at 0.05 s
+    t = np.asarray(runners["true"].env.t).reshape(-1)
+    assert limit == 40 and t.min() >= 0 and t.max() < limit and len(set(t.tolist())) > 20
+    assert not np.asarray(runners["false"].env.t).any()
+    np.testing.assert_array_equal(np.asarray(runners["true"].env.data.qpos), np.asarray(runners["false"].env.data.qpos))
+
+
 def test_grouped_updates_compute_what_the_cond_on_the_step_count_does():
     """When policy_delay divides updates_per_iter the loop's updates run as groups of critic
     steps and one actor step, without a lax.cond; the learners come out as the cond path's (1v1,

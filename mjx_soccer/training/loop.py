@@ -119,6 +119,9 @@ class Trainer:
 
         def shard(k_env):  # one device's matches and buffers of one seed
             env = jax.vmap(self.env.reset)(jax.random.split(k_env, self.local_envs))
+            if cfg.stagger_starts:
+                clock = jax.random.randint(jax.random.fold_in(k_env, 1), env.t.shape, 0, self.env.cfg.max_episode_steps)
+                env = env.replace(t=clock)
             d, a = self.env.observation_size, self.env.action_size
             example = Transition(obs=jnp.zeros(d), action=jnp.zeros(a), reward=jnp.zeros(()),
                                  next_obs=jnp.zeros(d), terminated=jnp.zeros((), bool))
