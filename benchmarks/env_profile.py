@@ -13,9 +13,7 @@ from __future__ import annotations
 
 import argparse
 import os
-import statistics
 import sys
-import time
 
 import jax
 import jax.numpy as jnp
@@ -26,6 +24,7 @@ from mjx_soccer.runtime import configure_cpu_threads  # noqa: E402
 configure_cpu_threads()
 from mujoco.mjx._src import collision_driver, constraint, forward, smooth, solver  # noqa: E402
 
+from benchmarks.timing import timed  # noqa: E402
 from mjx_soccer.env import make  # noqa: E402
 
 STAGES = [
@@ -41,14 +40,7 @@ STAGES = [
 
 
 def _time(fn, args, repeats):
-    out = fn(*args)
-    jax.block_until_ready(out)
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        jax.block_until_ready(fn(*args))
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times)
+    return timed(lambda: jax.block_until_ready(fn(*args)), repeats)[1]
 
 
 def main(argv=None) -> int:

@@ -31,9 +31,7 @@ import glob
 import gzip
 import json
 import os
-import statistics
 import sys
-import time
 
 import jax
 
@@ -43,27 +41,17 @@ from mjx_soccer.runtime import configure_cpu_threads  # noqa: E402
 configure_cpu_threads()
 from jax.sharding import PartitionSpec as P  # noqa: E402
 
-from mjx_soccer.config import parse_overrides  # noqa: E402
+from benchmarks.timing import bench_trainer, timed  # noqa: E402
 from mjx_soccer.training.loop import Trainer, _spec  # noqa: E402
 
 
 def _median_time(fn, repeats: int) -> float:
-    fn()  # compile and warm up
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times)
+    return timed(fn, repeats)[1]
 
 
 def _trainer(args, **overrides) -> Trainer:
-    tokens = [f"stage={args.stage}", f"num_envs={args.num_envs}", f"batch_size={args.batch_size}",
-              f"updates_per_iter={args.updates}", f"num_seeds={args.num_seeds}",
-              *([f"buffer_size={args.buffer_size}"] if args.buffer_size else []),
-              "random_steps=0", "learning_starts=0", f"total_steps={args.num_envs * 1000}", *args.set]
-    tokens += [f"{k}={v}" for k, v in overrides.items()]
-    return Trainer(parse_overrides(tokens))
+    return bench_trainer(args.stage, args.num_envs, args.batch_size, args.updates, num_seeds=args.num_seeds,
+                         buffer_size=args.buffer_size, overrides=[*args.set, *(f"{k}={v}" for k, v in overrides.items())])
 
 
 def _updates_fn(trainer: Trainer, grouped: bool | None = None):

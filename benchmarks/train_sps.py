@@ -14,9 +14,7 @@ from __future__ import annotations
 
 import argparse
 import os
-import statistics
 import sys
-import time
 
 import jax
 
@@ -25,30 +23,20 @@ from mjx_soccer.runtime import configure_cpu_threads  # noqa: E402
 
 configure_cpu_threads()
 from benchmarks.env_sps import bench_mjx  # noqa: E402
-from mjx_soccer.config import parse_overrides  # noqa: E402
-from mjx_soccer.training.loop import Trainer  # noqa: E402
+from benchmarks.timing import bench_trainer, timed  # noqa: E402
 
 
 def bench_stage(stage, args) -> dict:
-    cfg = parse_overrides([f"stage={stage}", f"num_envs={args.num_envs}", f"batch_size={args.batch_size}",
-                           f"updates_per_iter={args.updates}", f"buffer_size={args.buffer_size}",
-                           "random_steps=0", "learning_starts=0", f"total_steps={args.num_envs * 1000}"])
-    trainer = Trainer(cfg)
-    runner = trainer.init(jax.random.PRNGKey(0))
-    opponents = None
-    if trainer.num_opponents:
-        opponents = trainer.random_opponents(jax.random.PRNGKey(1))
-    t0 = time.perf_counter()
-    runner, _ = trainer.train_chunk(runner, opponents, args.iters)
-    jax.block_until_ready(runner)
-    compile_s = time.perf_counter() - t0
-    times = []
-    for _ in range(args.repeats):
-        t0 = time.perf_counter()
-        runner, m = trainer.train_chunk(runner, opponents, args.iters)
-        jax.block_until_ready(runner)
-        times.append(time.perf_counter() - t0)
-    dt = statistics.median(times)
+    trainer = bench_trainer(stage, args.num_envs, args.batch_size, args.updates, buffer_size=args.buffer_size)
+    cfg = trainer.cfg
+    state = {"runner": trainer.init(jax.random.PRNGKey(0))}
+    opponents = trainer.random_opponents(jax.random.PRNGKey(1)) if trainer.num_opponents else None
+
+    def chunk():
+        state["runner"], _ = trainer.train_chunk(state["runner"], opponents, args.iters)
+        jax.block_until_ready(state["runner"])
+
+    compile_s, dt = timed(chunk, args.repeats)
     env_only = bench_mjx(stage, args.num_envs, args.iters, args.repeats, {})
     steps = args.iters * cfg.num_envs * cfg.num_seeds
     return dict(stage=stage, num_envs=cfg.num_envs, batch=cfg.batch_size, updates_per_iter=cfg.updates_per_iter,

@@ -1,14 +1,18 @@
-"""The benchmarks' own arithmetic (no compilation): the training profile's trace summary."""
+"""The benchmarks: the training profile's trace arithmetic (no compilation), and every benchmark
+run at tiny sizes on this CPU, its table printed with finite, positive figures (slow)."""
 
 import gzip
 import json
 import os
+import re
 import sys
+
+import pytest
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, ROOT)
 
-from benchmarks import train_profile  # noqa: E402
+from benchmarks import env_profile, env_sps, payoff_sps, train_profile, train_sps  # noqa: E402
 
 
 def _write_trace(root, events):
@@ -53,3 +57,36 @@ def test_trace_summary_counts_nested_cpu_events_once(tmp_path):
 
 def test_trace_summary_without_a_trace(tmp_path):
     assert "no *.trace.json.gz" in train_profile.summarize_trace(str(tmp_path), top=5)["error"]
+
+
+def _table_row(out: str, first_cell: str) -> list[str]:
+    rows = [line.split() for line in out.splitlines() if line.split()[:1] == [first_cell]]
+    assert rows, out
+    return rows[-1]
+
+
+def _number(cell: str) -> float:
+    return float(cell.replace(",", "").rstrip("%x"))
+
+
+@pytest.mark.slow
+def test_every_benchmark_runs_at_tiny_sizes(capsys, tmp_path):
+    assert env_sps.main(["--scenarios", "1v1", "--batch-sizes", "4", "--steps", "5", "--repeats", "1",
+                         "--dm-control-steps", "0", "--json", str(tmp_path / "env.jsonl")]) == 0
+    row = json.loads((tmp_path / "env.jsonl").read_text().splitlines()[-1])
+    assert row["scenario"] == "1v1" and row["batch"] == 4 and row["match_sps"] > 0
+    assert env_profile.main(["--scenario", "1v0", "--batch", "4", "--iters", "2", "--repeats", "1"]) == 0
+    out = capsys.readouterr().out
+    assert "solver" in out and "env.step" in out
+    tiny = ["--num-envs", "8", "--batch-size", "16", "--updates", "2", "--iters", "2", "--repeats", "1"]
+    assert train_sps.main(["--stages", "1v1", *tiny, "--buffer-size", "1000"]) == 0
+    row = _table_row(capsys.readouterr().out, "1v1")
+    assert all(_number(c) > 0 for c in row[1:])  # envs, batch, ..., env-only / training
+    assert train_profile.main(["--stage", "1v0", *tiny, "--buffer-size", "1000", "--json", str(tmp_path / "p.jsonl")]) == 0
+    r = json.loads((tmp_path / "p.jsonl").read_text())
+    assert all(r[k] > 0 for k in ("chunk_s", "collection_s", "updates_s", "cond_s", "critic_s", "env_sps"))
+    assert payoff_sps.main(["--agents", "3", "--episodes", "2", "--slots", "8"]) == 0
+    out = capsys.readouterr().out
+    row = _table_row(out, "3")  # 3 pairings of 3 agents
+    assert row[1] == "2" and all(_number(c) > 0 for c in row[2:6]), out
+    assert re.search(r"first call \(unordered\): [0-9.]+ s", out)
