@@ -21,7 +21,7 @@
 #   speed       the 1v0 defaults' profile (updates grouped, and with a cond per update); the chunk
 #               time with XLA's CUDA-graph command buffers extended to while loops and
 #               conditionals; then one 1v0 seed at the defaults (8M steps, evaluated every 1M),
-#               with the flags if they were faster.
+#               with the flags if they were faster. speed_profile: the profiles alone.
 set -u
 PLAN=${1:-curriculum}
 J=/tmp/job
@@ -110,11 +110,15 @@ $T1 num_seeds=2 num_envs=4096 batch_size=8192 updates_per_iter=32 total_steps=16
 }
 
 CMDBUF="--xla_gpu_enable_command_buffer=FUSION,CUBLAS,CUBLASLT,CUSTOM_CALL,CUDNN,WHILE,CONDITIONAL"
-speed() {  # issue 3: the profile shows the GPU idle 44 % of a chunk (launch-bound updates)
+speed_profile() {  # issue 3: the profile shows the GPU idle 44 % of a chunk (launch-bound updates)
 P="python3 benchmarks/train_profile.py --json $J/speed.jsonl"
 step "train_profile 1v0 defaults: as built, then its chunk with XLA_FLAGS=$CMDBUF"
 $P 2>&1 | quiet >> "$J/profile.log"
 XLA_FLAGS="$CMDBUF" $P --parts chunk 2>&1 | quiet >> "$J/profile.log"
+}
+
+speed() {
+speed_profile
 flags=$(python3 - "$J/speed.jsonl" "$CMDBUF" <<'PY'
 import json, sys
 rows = [json.loads(l) for l in open(sys.argv[1])]
@@ -131,6 +135,7 @@ case "$PLAN" in
         learning 16384 0.0003,0.0003,0.001,0.001 3000000; throughput ;;
   solvers) solvers ;;
   speed) speed ;;
+  speed_profile) speed_profile ;;
   learn) profile; learn256; payoff /tmp/cur/r256/snapshots; learn64; profile_more ;;
   *) step "unknown plan $PLAN"; exit 2 ;;
 esac
