@@ -81,7 +81,8 @@ def test_every_benchmark_runs_at_tiny_sizes(capsys, tmp_path):
     tiny = ["--num-envs", "8", "--batch-size", "16", "--updates", "2", "--iters", "2", "--repeats", "1"]
     assert train_sps.main(["--stages", "1v1", *tiny, "--buffer-size", "1000"]) == 0
     row = _table_row(capsys.readouterr().out, "1v1")
-    assert all(_number(c) > 0 for c in row[1:])  # envs, batch, ..., env-only / training
+    cells = [_number(c) for c in row[1:]]  # envs, batch, upd/it, reuse, compile s, env steps/s, ...
+    assert cells[:4] == [8, 16, 2, 4] and cells[4] >= 0 and all(c > 0 for c in cells[5:]), row
     assert train_profile.main(["--stage", "1v0", *tiny, "--buffer-size", "1000", "--json", str(tmp_path / "p.jsonl")]) == 0
     r = json.loads((tmp_path / "p.jsonl").read_text())
     assert all(r[k] > 0 for k in ("chunk_s", "collection_s", "updates_s", "cond_s", "critic_s", "env_sps"))
