@@ -77,6 +77,10 @@ class TrainConfig:
     tau: float = TD3Config.tau
     """Soft target update rate, applied on policy-update steps."""
     policy_delay: int = TD3Config.policy_delay
+    n_step: int = 1
+    """Rewards folded into each TD target: 1 is the paper's TD3; n > 1 sums up to n discounted
+    rewards of the same match (stopping where it ended) and bootstraps with gamma^n, as FastTD3
+    does (its default: 3). Stores a truncated flag per transition."""
     exploration_noise: float = TD3Config.exploration_noise
     target_noise: float = TD3Config.target_noise
     noise_clip: float = TD3Config.noise_clip
@@ -124,7 +128,7 @@ class TrainConfig:
             bad("stage", f"one of {sorted(STAGES)}")
         require_positive(self, ("num_seeds", "num_envs", "total_steps", "batch_size", "buffer_size",
                                 "iters_per_chunk", "eval_episodes", "eval_every", "checkpoint_every",
-                                "snapshot_every", "keep_checkpoints"))
+                                "snapshot_every", "keep_checkpoints", "n_step"))
         require_positive(self, ("updates_per_iter", "random_steps", "learning_starts", "devices"), minimum=0)
         if self.lr_per_seed and len(self.lr_per_seed) != self.num_seeds:
             bad("lr_per_seed", f"one learning rate per seed: {self.num_seeds} (num_seeds)")

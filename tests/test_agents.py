@@ -52,6 +52,44 @@ def test_experience_sharing_batch_composition():
     assert replay.shared_counts(256, 3) == 85
 
 
+def test_nstep_transitions_fold_one_match_and_stop_where_it_ended():
+    """3 matches written a row per step into 10 slots (5 rows: the ring wraps mid-row); every
+    written slot's n-step transition against a walk through each match's own history."""
+    E, rows, cap, n_step, gamma = 3, 5, 10, 3, 0.9
+    rng = np.random.default_rng(0)
+    reward = rng.normal(size=(rows, E)).astype(np.float32)
+    terminated = np.zeros((rows, E), bool)
+    truncated = np.zeros((rows, E), bool)
+    terminated[2, 0] = True  # match 0 scores at row 2, match 1's time limit is at row 3
+    truncated[3, 1] = True
+    example = Transition(obs=jnp.zeros(2), action=jnp.zeros(1), reward=jnp.zeros(()), next_obs=jnp.zeros(2),
+                         terminated=jnp.zeros((), bool), truncated=jnp.zeros((), bool))
+    buf = replay.init_buffer(cap, example)
+    for t in range(rows):  # obs = (row, match), next_obs = (row + 1, match), action = row
+        ids = np.stack([np.full(E, t), np.arange(E)], -1).astype(np.float32)
+        buf = replay.add(buf, Transition(obs=jnp.asarray(ids), action=jnp.full((E, 1), float(t)),
+                                         reward=jnp.asarray(reward[t]), next_obs=jnp.asarray(ids + [1, 0]),
+                                         terminated=jnp.asarray(terminated[t]), truncated=jnp.asarray(truncated[t])))
+    out = jax.jit(replay.nstep_at, static_argnums=(2, 3, 4))(buf, jnp.arange(cap), n_step, E, gamma)
+    assert out.truncated is None
+    for slot in range(cap):
+        t, e = (int(v) for v in np.asarray(out.obs[slot]))
+        ret, k = 0.0, 0
+        while k < n_step and t + k < rows:
+            ret += gamma ** k * reward[t + k, e]
+            k += 1
+            if terminated[t + k - 1, e] or truncated[t + k - 1, e]:
+                break
+        assert float(out.action[slot, 0]) == t and float(out.steps[slot]) == k, (slot, t, e)
+        assert float(out.reward[slot]) == pytest.approx(ret, rel=1e-5)
+        assert np.asarray(out.next_obs[slot]).tolist() == [t + k, e]
+        assert bool(out.terminated[slot]) == bool(terminated[t + k - 1, e])
+    # The ring kept rows 2..4 whole and match 2 of row 1; row 1's n-step sums reach row 3.
+    assert sorted(int(v) for v in np.asarray(out.obs[:, 0])) == [1] + [2] * 3 + [3] * 3 + [4] * 3
+    s = replay.sample_shared([buf, buf], jax.random.PRNGKey(0), 64, n_step=n_step, stride=E, gamma=gamma)
+    assert s.steps.shape == (64,) and s.truncated is None and float(jnp.max(s.steps)) == 3
+
+
 @pytest.mark.parametrize("n_opp,n_mates,pool", [(0, 0, False), (1, 0, False), (2, 1, True)])
 def test_network_shapes_and_init(n_opp, n_mates, pool):
     cfg = NetworkConfig(n_opponents=n_opp, n_teammates=n_mates, pool_opponents=pool)
@@ -102,6 +140,11 @@ def test_td3_target_matches_hand_computation():
     batch = _transitions(jax.random.PRNGKey(1), 6)
     y = agent.target(state, batch, jax.random.PRNGKey(2))
     expected = np.asarray(batch.reward) + 0.99 * (1 - np.asarray(batch.terminated)) * 3.0
+    np.testing.assert_allclose(np.asarray(y), expected, rtol=1e-6)
+    # An n-step batch bootstraps with gamma ** steps.
+    steps = jnp.asarray([1.0, 2.0, 3.0, 3.0, 1.0, 2.0])
+    y = agent.target(state, batch._replace(steps=steps), jax.random.PRNGKey(2))
+    expected = np.asarray(batch.reward) + 0.99 ** np.asarray(steps) * (1 - np.asarray(batch.terminated)) * 3.0
     np.testing.assert_allclose(np.asarray(y), expected, rtol=1e-6)
 
 

@@ -74,6 +74,7 @@ def _tensorboard_scalars(logdir: str) -> dict[str, list[tuple[int, float]]]:
     (["num_seeds=2", "lr_per_seed=1e-4"], "lr_per_seed=(0.0001,) is not allowed: one learning rate per seed: 2"),
     (["lr_per_seed=fast"], "lr_per_seed='fast' is not allowed: comma-separated floats like 1e-4,3e-4"),
     (["head_sizes=32,x"], "head_sizes='32,x' is not allowed: comma-separated ints like 256,256"),
+    (["n_step=0"], "n_step=0 is not allowed: a positive integer"),
 ])
 def test_bad_overrides_exit_2_with_one_line(args, needle, capsys):
     assert train.main(args) == 2
@@ -212,24 +213,26 @@ def test_stagger_starts_spreads_the_first_time_limits_and_keeps_the_kick_offs():
 def test_grouped_updates_compute_what_the_cond_on_the_step_count_does():
     """When policy_delay divides updates_per_iter the loop's updates run as groups of critic
     steps and one actor step, without a lax.cond; the learners come out as the cond path's (1v1,
-    so the batches mix both buffers under ES, and two seeds)."""
+    so the batches mix both buffers under ES, two seeds, 3-step targets)."""
     from jax.sharding import PartitionSpec as P
 
     from mjx_soccer.agents import replay
     from mjx_soccer.training.loop import Trainer, _spec
 
-    cfg = parse_overrides(["stage=1v1", "preset=smoke", "num_seeds=2", "updates_per_iter=4", "policy_delay=2"])
+    cfg = parse_overrides(["stage=1v1", "preset=smoke", "num_seeds=2", "updates_per_iter=4", "policy_delay=2",
+                           "n_step=3"])
     trainer = Trainer(cfg)
     r = trainer.init(jax.random.PRNGKey(2))
     # Fill every buffer (devices, seeds, players) with 100 random transitions through replay.add.
     data = r.buffers.data
     shape = lambda x: data.obs.shape[:3] + (100,) + x.shape[4:]  # noqa: E731
-    k = jax.random.split(jax.random.PRNGKey(3), 5)
+    k = jax.random.split(jax.random.PRNGKey(3), 6)
     trans = data._replace(obs=jax.random.uniform(k[0], shape(data.obs), minval=-1.0),
                           action=jax.random.uniform(k[1], shape(data.action), minval=-1.0),
                           reward=jax.random.normal(k[2], shape(data.reward)),
                           next_obs=jax.random.uniform(k[3], shape(data.next_obs), minval=-1.0),
-                          terminated=jax.random.bernoulli(k[4], 0.2, shape(data.terminated)))
+                          terminated=jax.random.bernoulli(k[4], 0.1, shape(data.terminated)),
+                          truncated=jax.random.bernoulli(k[5], 0.1, shape(data.truncated)))
     r = r.replace(buffers=jax.vmap(jax.vmap(jax.vmap(replay.add)))(r.buffers, trans))
 
     def updates(grouped):

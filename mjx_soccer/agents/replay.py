@@ -2,7 +2,8 @@
 
 Pure functions over a `Buffer` pytree (struct of arrays, each field keeping its dtype), in the
 style of flashbax: `init_buffer(capacity, example)`, `add(buf, batch)`, `sample(buf, key, n)`,
-`sample_shared(buffers, key, batch_size)`. No Python-side counters: `ptr` and `size` are arrays,
+`sample_shared(buffers, key, batch_size)`, and n-step sampling (`sample_nstep`) for buffers
+written one row of parallel matches at a time. No Python-side counters: `ptr` and `size` are arrays,
 so a buffer can live in a jitted training carry and be donated.
 """
 
@@ -52,15 +53,50 @@ def sample(buf: Buffer, key: jax.Array, n: int) -> Any:
     return jax.tree.map(lambda store: store[idx], buf.data)
 
 
+def nstep_at(buf: Buffer, idx: jax.Array, n_step: int, stride: int, gamma: float):
+    """The n-step transitions starting at slots idx of a buffer of `Transition`s (with `truncated`)
+    written `stride` parallel matches at a time, so that slot i + stride holds the same match's
+    next step. Folds up to n_step rewards, r_0 + gamma r_1 + ..., stopping after the step that
+    ended the match (terminated or truncated) and before steps not written yet; the result's
+    next_obs and terminated are the last folded step's and `steps` counts the folded rewards."""
+    cap = buf.capacity
+    age = (buf.ptr - 1 - idx) % cap  # 0: the newest slot
+    d = buf.data
+    ret = jnp.zeros(idx.shape, d.reward.dtype)
+    steps = jnp.zeros(idx.shape, jnp.int32)
+    going = jnp.ones(idx.shape, bool)
+    for k in range(n_step):
+        at = (idx + k * stride) % cap
+        going = going & (age >= k * stride)  # the match's k-th next step has been written
+        ret = ret + jnp.where(going, gamma ** k * d.reward[at], 0.0)
+        steps = steps + going
+        going = going & ~(d.terminated[at] | d.truncated[at])
+    last = (idx + (steps - 1) * stride) % cap
+    return d._replace(obs=d.obs[idx], action=d.action[idx], reward=ret, next_obs=d.next_obs[last],
+                      terminated=d.terminated[last], truncated=None, steps=steps.astype(ret.dtype))
+
+
+def sample_nstep(buf: Buffer, key: jax.Array, n: int, n_step: int, stride: int, gamma: float):
+    """n n-step transitions (nstep_at) from slots drawn uniformly, with replacement, from the
+    written ones; the newest slots fold fewer steps, those of their matches written so far."""
+    idx = jax.random.randint(key, (n,), 0, jnp.maximum(buf.size, 1))
+    return nstep_at(buf, idx, n_step, stride, gamma)
+
+
 def shared_counts(batch_size: int, n_buffers: int) -> int:
     """Transitions from each buffer under experience sharing: floor(M / (N_total - N_train + 1))."""
     return batch_size // n_buffers
 
 
-def sample_shared(buffers: list[Buffer], key: jax.Array, batch_size: int) -> Any:
+def sample_shared(buffers: list[Buffer], key: jax.Array, batch_size: int, n_step: int = 1, stride: int = 1,
+                  gamma: float = 1.0) -> Any:
     """Experience sharing: equal parts from the learner's own buffer (first) and each frozen
-    opponent's buffer, concatenated; floor(batch_size / len(buffers)) from each."""
+    opponent's buffer, concatenated; floor(batch_size / len(buffers)) from each. n_step > 1 draws
+    n-step transitions (sample_nstep, with stride and gamma) from every buffer."""
     per = shared_counts(batch_size, len(buffers))
     keys = jax.random.split(key, len(buffers))
-    parts = [sample(b, k, per) for b, k in zip(buffers, keys)]
+    if n_step > 1:
+        parts = [sample_nstep(b, k, per, n_step, stride, gamma) for b, k in zip(buffers, keys)]
+    else:
+        parts = [sample(b, k, per) for b, k in zip(buffers, keys)]
     return jax.tree.map(lambda *xs: jnp.concatenate(xs), *parts)

@@ -45,9 +45,11 @@ class TD3Config:
 class Transition(NamedTuple):
     obs: jax.Array  # f32[..., D]
     action: jax.Array  # f32[..., A]
-    reward: jax.Array  # f32[...]
-    next_obs: jax.Array  # f32[..., D]
+    reward: jax.Array  # f32[...]: one step's reward, or an n-step batch's discounted sum
+    next_obs: jax.Array  # f32[..., D]: the observation the target bootstraps from
     terminated: jax.Array  # bool[...]
+    truncated: jax.Array | None = None  # bool[...]: stored only for n-step sampling (the match ended)
+    steps: jax.Array | None = None  # f32[...]: rewards folded into `reward` (n-step batches; None: 1)
 
 
 @jax.tree_util.register_dataclass
@@ -117,11 +119,12 @@ class TD3:
         return jnp.clip(a + eps, -1.0, 1.0)
 
     def target(self, state: TD3State, batch: Transition, key: jax.Array) -> jax.Array:
-        """y = r + gamma (1 - terminated) min_n Q'_n(s', a~)."""
+        """y = r + gamma^k (1 - terminated) min_n Q'_n(s', a~), k = batch.steps (1 if None)."""
         a_next = self.smoothed_target_action(state.target_actor, batch.next_obs, key)
         q_next = self.critic_net.apply({"params": state.target_critic}, batch.next_obs, a_next)
         not_done = 1.0 - batch.terminated.astype(jnp.float32)
-        return batch.reward + self.cfg.gamma * not_done * jnp.min(q_next, axis=0)
+        discount = self.cfg.gamma if batch.steps is None else self.cfg.gamma ** batch.steps
+        return batch.reward + discount * not_done * jnp.min(q_next, axis=0)
 
     def update_critic(self, state: TD3State, batch: Transition, key: jax.Array) -> tuple[TD3State, dict]:
         """One critic step towards the clipped double-Q target; counts the update."""

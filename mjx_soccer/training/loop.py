@@ -124,7 +124,8 @@ class Trainer:
                 env = env.replace(t=clock)
             d, a = self.env.observation_size, self.env.action_size
             example = Transition(obs=jnp.zeros(d), action=jnp.zeros(a), reward=jnp.zeros(()),
-                                 next_obs=jnp.zeros(d), terminated=jnp.zeros((), bool))
+                                 next_obs=jnp.zeros(d), terminated=jnp.zeros((), bool),
+                                 truncated=jnp.zeros((), bool) if cfg.n_step > 1 else None)
             buf = replay.init_buffer(cfg.buffer_size // D, example)
             return env, jax.tree.map(lambda x: jnp.broadcast_to(x, (self.env.num_players,) + x.shape), buf)
 
@@ -227,7 +228,8 @@ class Trainer:
         def critic_seed(learners, buffers, k):  # one seed: learners [L, ...], buffers [P, ...]
             ks = jax.random.split(k, 2 * L)
             batches = [replay.sample_shared([jax.tree.map(lambda x, i=i: x[i], buffers) for i in sources[l]],
-                                            ks[2 * l], local_batch) for l in range(L)]
+                                            ks[2 * l], local_batch, n_step=cfg.n_step, stride=self.local_envs,
+                                            gamma=cfg.gamma) for l in range(L)]
             batch = jax.tree.map(lambda *xs: jnp.stack(xs), *batches)  # [L, B, ...]
             learners, metrics = jax.vmap(agent.update_critic)(learners, batch, ks[1::2])
             return learners, batch, jax.tree.map(jnp.mean, metrics)
@@ -270,8 +272,10 @@ class Trainer:
         actions = self._actions(runner, keys[:, 1], opponents)
         prev = runner.env
         env = jax.vmap(jax.vmap(self.env.step))(prev, actions)
+        per_player_flag = lambda f: jnp.broadcast_to(f[..., None], env.reward.shape)  # noqa: E731
         trans = Transition(obs=prev.obs, action=actions, reward=env.reward, next_obs=env.next_obs,
-                           terminated=jnp.broadcast_to(env.terminated[..., None], env.reward.shape))
+                           terminated=per_player_flag(env.terminated),
+                           truncated=per_player_flag(env.truncated) if cfg.n_step > 1 else None)
         per_player = jax.tree.map(lambda x: jnp.swapaxes(x, 1, 2), trans)  # [S, A, E, ...]
         buffers = jax.vmap(jax.vmap(replay.add))(runner.buffers, per_player)
         runner = runner.replace(env=env, buffers=buffers)
