@@ -22,6 +22,9 @@
 #               time with XLA's CUDA-graph command buffers extended to while loops and
 #               conditionals; then one 1v0 seed at the defaults (8M steps, evaluated every 1M),
 #               with the flags if they were faster. speed_profile: the profiles alone.
+#   next        speed_profile; then 1v0 at the defaults with n_step=1 and n_step=3, one seed each,
+#               4M steps evaluated every 1M (what 3-step targets buy per second; stagger_starts is
+#               on in both); the payoff benchmark on the n_step=3 run's pool.
 set -u
 PLAN=${1:-curriculum}
 J=/tmp/job
@@ -129,6 +132,11 @@ step "1v0 defaults, 1 seed, 8M steps, XLA_FLAGS='$flags'"
 XLA_FLAGS="$flags" $T1 eval_every=1000000 run_dir=/tmp/cur/s1 2>&1 | quiet >> "$J/curriculum.log"
 }
 
+nstep() {  # $1: n_step
+step "1v0 defaults, 1 seed, n_step=$1, 4M steps"
+$T1 n_step=$1 total_steps=4000000 eval_every=1000000 run_dir=/tmp/cur/n$1 2>&1 | quiet >> "$J/curriculum.log"
+}
+
 case "$PLAN" in
   curriculum) throughput; curriculum; payoff /tmp/cur/1v0/snapshots ;;
   tune) gl_probe; render_probe; learning 4096 0.0001,0.0001,0.0003,0.0003,0.001,0.001 3000000; payoff
@@ -136,6 +144,7 @@ case "$PLAN" in
   solvers) solvers ;;
   speed) speed ;;
   speed_profile) speed_profile ;;
+  next) speed_profile; nstep 1; nstep 3; payoff /tmp/cur/n3/snapshots ;;
   learn) profile; learn256; payoff /tmp/cur/r256/snapshots; learn64; profile_more ;;
   *) step "unknown plan $PLAN"; exit 2 ;;
 esac
