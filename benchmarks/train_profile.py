@@ -51,7 +51,8 @@ def _median_time(fn, repeats: int) -> float:
 
 def _trainer(args, **overrides) -> Trainer:
     return bench_trainer(args.stage, args.num_envs, args.batch_size, args.updates, num_seeds=args.num_seeds,
-                         buffer_size=args.buffer_size, overrides=[*args.set, *(f"{k}={v}" for k, v in overrides.items())])
+                         buffer_size=args.buffer_size,
+                         overrides=[*args.set, *(f"{k}={v}" for k, v in overrides.items())])
 
 
 def _updates_fn(trainer: Trainer, grouped: bool | None = None):

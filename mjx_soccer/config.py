@@ -79,8 +79,8 @@ class TrainConfig:
     policy_delay: int = TD3Config.policy_delay
     n_step: int = 1
     """Rewards folded into each TD target: 1 is the paper's TD3; n > 1 sums up to n discounted
-    rewards of the same match (stopping where it ended) and bootstraps with gamma^n, as FastTD3
-    does (its default: 3). Stores a truncated flag per transition."""
+    rewards of the same match (stopping where it ended) and bootstraps with gamma^k, k the rewards
+    folded, as FastTD3 does (its default: 3). Stores a truncated flag per transition."""
     exploration_noise: float = TD3Config.exploration_noise
     target_noise: float = TD3Config.target_noise
     noise_clip: float = TD3Config.noise_clip

@@ -83,7 +83,8 @@ def test_every_benchmark_runs_at_tiny_sizes(capsys, tmp_path):
     row = _table_row(capsys.readouterr().out, "1v1")
     cells = [_number(c) for c in row[1:]]  # envs, batch, upd/it, reuse, compile s, env steps/s, ...
     assert cells[:4] == [8, 16, 2, 4] and cells[4] >= 0 and all(c > 0 for c in cells[5:]), row
-    assert train_profile.main(["--stage", "1v0", *tiny, "--buffer-size", "1000", "--json", str(tmp_path / "p.jsonl")]) == 0
+    profile_json = str(tmp_path / "p.jsonl")
+    assert train_profile.main(["--stage", "1v0", *tiny, "--buffer-size", "1000", "--json", profile_json]) == 0
     r = json.loads((tmp_path / "p.jsonl").read_text())
     assert all(r[k] > 0 for k in ("chunk_s", "collection_s", "updates_s", "cond_s", "critic_s", "env_sps"))
     assert payoff_sps.main(["--agents", "3", "--episodes", "2", "--slots", "8"]) == 0

@@ -120,8 +120,8 @@ class Trainer:
         def shard(k_env):  # one device's matches and buffers of one seed
             env = jax.vmap(self.env.reset)(jax.random.split(k_env, self.local_envs))
             if cfg.stagger_starts:
-                clock = jax.random.randint(jax.random.fold_in(k_env, 1), env.t.shape, 0, self.env.cfg.max_episode_steps)
-                env = env.replace(t=clock)
+                limit = self.env.cfg.max_episode_steps
+                env = env.replace(t=jax.random.randint(jax.random.fold_in(k_env, 1), env.t.shape, 0, limit))
             d, a = self.env.observation_size, self.env.action_size
             example = Transition(obs=jnp.zeros(d), action=jnp.zeros(a), reward=jnp.zeros(()),
                                  next_obs=jnp.zeros(d), terminated=jnp.zeros((), bool),
@@ -256,7 +256,8 @@ class Trainer:
         k_upd = jax.vmap(lambda k: jax.random.split(_device_key(k), U))(keys)  # [S, U]
         k_upd = jnp.swapaxes(k_upd, 0, 1)  # [U, S]
         if grouped:
-            learners, metrics = jax.lax.scan(one_group, runner.learners, k_upd.reshape((U // delay, delay) + k_upd.shape[1:]))
+            groups = k_upd.reshape((U // delay, delay) + k_upd.shape[1:])  # [U / delay, delay, S]
+            learners, metrics = jax.lax.scan(one_group, runner.learners, groups)
         else:
             learners, metrics = jax.lax.scan(one_update, runner.learners, k_upd)
         # The actor loss is the mean over the updates that stepped the actor (0 when none did).
