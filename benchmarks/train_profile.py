@@ -163,7 +163,7 @@ def main(argv=None) -> int:
     p.add_argument("--repeats", type=int, default=3)
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="any TrainConfig override")
     p.add_argument("--parts", default="all", choices=("all", "chunk"),
-                   help="chunk: time only the whole chunk (one compilation instead of four)")
+                   help="chunk: time only the whole chunk (one compilation instead of five)")
     p.add_argument("--trace", default="", help="write a jax.profiler trace of one chunk here and summarise it")
     p.add_argument("--top", type=int, default=15, help="kernels listed from the trace")
     p.add_argument("--json", default="", help="append the result as one JSON line to this file")

@@ -64,7 +64,8 @@ class TrainConfig:
     """Start each match's clock at a uniformly random step of the time limit (only its first
     episode is shorter; kick-offs are as always), so that the parallel matches' time limits fall
     on different iterations instead of all on the same one (a training curve would otherwise
-    swing with the time limit's period until goals spread the matches out)."""
+    swing with the time limit's period until goals spread the matches out). During the first
+    time limit the per-chunk episode returns and counts include these shorter first episodes."""
     # TD3 (defaults and checks from TD3Config: the authors' values, except the learning rates).
     actor_lr: float = 3e-4
     """The authors' 1e-4 is for batches of 256; at batch_size=4096, 3e-4 and 1e-3 gave 1v0
@@ -80,7 +81,8 @@ class TrainConfig:
     n_step: int = 1
     """Rewards folded into each TD target: 1 is the paper's TD3; n > 1 sums up to n discounted
     rewards of the same match (stopping where it ended) and bootstraps with gamma^k, k the rewards
-    folded, as FastTD3 does (its default: 3). Stores a truncated flag per transition."""
+    folded, as FastTD3's `num_steps` (1 by default, 3 in several of its task presets). Stores a
+    truncated flag per transition."""
     exploration_noise: float = TD3Config.exploration_noise
     target_noise: float = TD3Config.target_noise
     noise_clip: float = TD3Config.noise_clip
@@ -138,6 +140,9 @@ class TrainConfig:
             bad("batch_size", f"at most buffer_size={self.buffer_size}")
         if self.num_envs > self.buffer_size:
             bad("num_envs", f"at most buffer_size={self.buffer_size}")
+        if self.n_step > 1 and self.n_step * self.num_envs > self.buffer_size:
+            bad("n_step", f"at most buffer_size / num_envs = {self.buffer_size // self.num_envs} (a match's "
+                "n steps must fit the buffer)")
         if self.total_steps < self.num_envs:
             bad("total_steps", f"at least num_envs={self.num_envs}")
         if not 0 < self.snapshot_fraction <= 1:

@@ -75,9 +75,12 @@ def test_every_benchmark_runs_at_tiny_sizes(capsys, tmp_path):
                          "--dm-control-steps", "0", "--json", str(tmp_path / "env.jsonl")]) == 0
     row = json.loads((tmp_path / "env.jsonl").read_text().splitlines()[-1])
     assert row["scenario"] == "1v1" and row["batch"] == 4 and row["match_sps"] > 0
+    capsys.readouterr()
     assert env_profile.main(["--scenario", "1v0", "--batch", "4", "--iters", "2", "--repeats", "1"]) == 0
     out = capsys.readouterr().out
-    assert "solver" in out and "env.step" in out
+    solver = [line for line in out.splitlines() if line.split()[:1] == ["solver"]]
+    assert len(solver) == 1 and _number(solver[0].split()[1]) > 0, out  # us per physics step per 1k matches
+    assert _number(out.split("env.step match-steps/s")[1].split()[0]) > 0
     tiny = ["--num-envs", "8", "--batch-size", "16", "--updates", "2", "--iters", "2", "--repeats", "1"]
     assert train_sps.main(["--stages", "1v1", *tiny, "--buffer-size", "1000"]) == 0
     row = _table_row(capsys.readouterr().out, "1v1")

@@ -10,9 +10,11 @@ from mjx_soccer.training.loop import Trainer
 
 @pytest.fixture(scope="module")
 def two_runs():
-    """The 1v1 smoke loop sharded over 2 devices, and simulated on one device (same total batch)."""
+    """The 1v1 smoke loop sharded over 2 devices, and simulated on one device (same total batch),
+    with 2-step targets (the buffers then keep the truncated flag)."""
     assert len(jax.devices()) >= 2
-    cfg = parse_overrides(["stage=1v1", "preset=smoke", "random_steps=8", "learning_starts=8", "devices=2"])
+    cfg = parse_overrides(["stage=1v1", "preset=smoke", "random_steps=8", "learning_starts=8", "devices=2",
+                           "n_step=2"])
     runs = {}
     for simulate in (False, True):
         trainer = Trainer(cfg, simulate_devices=simulate)
@@ -39,6 +41,24 @@ def test_matches_and_buffers_are_sharded_and_learners_replicated(two_runs):
         copies = [np.asarray(s.data) for s in leaf.addressable_shards]
         assert len(copies) == 2 and all(np.array_equal(c, copies[0]) for c in copies)
     assert np.isfinite(float(metrics["critic_loss"])) and float(metrics["critic_loss"]) > 0
+    # Each buffer gets its device's 4 matches per iteration: slot i + 4 holds slot i's next step.
+    data = runner.buffers.data
+    obs, next_obs = np.asarray(data.obs)[..., :12, :], np.asarray(data.next_obs)[..., :12, :]
+    ended = (np.asarray(data.terminated) | np.asarray(data.truncated))[..., :12]
+    follows = np.isclose(obs[..., 4:, :], next_obs[..., :-4, :]).all(-1)
+    assert follows[~ended[..., :-4]].all() and not follows[ended[..., :-4]].any()  # after an end: a kick-off
+
+
+@pytest.mark.slow
+def test_the_second_chunk_does_not_compile_again(two_runs):
+    """The runner init places (empty MJX leaves included) is the one a chunk returns, so a
+    chunk's program compiles once for the whole run."""
+    trainer, *_ = two_runs[False]
+    opponents = trainer.random_opponents(jax.random.PRNGKey(1))
+    runner = trainer.init(jax.random.PRNGKey(5))
+    for _ in range(2):
+        runner, _ = trainer.train_chunk(runner, opponents, 3)
+    assert trainer.train_chunk._cache_size() == 1
 
 
 @pytest.mark.slow

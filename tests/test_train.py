@@ -75,6 +75,7 @@ def _tensorboard_scalars(logdir: str) -> dict[str, list[tuple[int, float]]]:
     (["lr_per_seed=fast"], "lr_per_seed='fast' is not allowed: comma-separated floats like 1e-4,3e-4"),
     (["head_sizes=32,x"], "head_sizes='32,x' is not allowed: comma-separated ints like 256,256"),
     (["n_step=0"], "n_step=0 is not allowed: a positive integer"),
+    (["preset=smoke", "n_step=600"], "n_step=600 is not allowed: at most buffer_size / num_envs = 512"),
 ])
 def test_bad_overrides_exit_2_with_one_line(args, needle, capsys):
     assert train.main(args) == 2
@@ -235,12 +236,13 @@ def test_grouped_updates_compute_what_the_cond_on_the_step_count_does():
                           truncated=jax.random.bernoulli(k[5], 0.1, shape(data.truncated)))
     r = r.replace(buffers=jax.vmap(jax.vmap(jax.vmap(replay.add)))(r.buffers, trans))
 
-    def updates(grouped):
-        fn = lambda rr: trainer._on_devices(lambda x: trainer._update_learners(x, x.key, grouped), (rr,),  # noqa: E731
-                                            (_spec(rr),), (P(), P()))
-        return jax.jit(fn)(r)
+    def fn(grouped):
+        return lambda rr: trainer._on_devices(lambda x: trainer._update_learners(x, x.key, grouped), (rr,),
+                                              (_spec(rr),), (P(), P()))
 
-    (grouped, m_g), (cond, m_c) = updates(True), updates(False)
+    # The default takes the grouped path: no cond in its program, one in the other's.
+    assert "cond[" not in str(jax.make_jaxpr(fn(None))(r)) and "cond[" in str(jax.make_jaxpr(fn(False))(r))
+    (grouped, m_g), (cond, m_c) = jax.jit(fn(True))(r), jax.jit(fn(False))(r)
     assert np.asarray(grouped.step).tolist() == np.asarray(cond.step).tolist() == [[4], [4]]  # [seeds, learners]
     for a, b in zip(jax.tree.leaves(grouped), jax.tree.leaves(cond)):
         np.testing.assert_allclose(np.asarray(a), np.asarray(b), rtol=1e-5, atol=1e-6)

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import math
 
 import jax
 import jax.numpy as jnp
@@ -148,10 +149,14 @@ class Trainer:
         return jax.device_put(runner, self.shardings(runner))
 
     def shardings(self, runner: Runner) -> Runner:
-        """NamedShardings of the runner's leaves on this trainer's mesh."""
+        """NamedShardings of the runner's leaves on this trainer's mesh. Empty leaves (MJX's
+        fields for contacts or constraints a model does not have) are replicated, as the chunk
+        returns them whatever their spec: placed sharded, they would make the second chunk's
+        inputs differ from the first's and compile it again."""
         if self.simulate_devices:
             return jax.tree.map(lambda _: NamedSharding(self.mesh, P()), runner)
-        return jax.tree.map(lambda s: NamedSharding(self.mesh, s), _spec(runner), is_leaf=_is_spec)
+        return jax.tree.map(lambda s, x: NamedSharding(self.mesh, s if math.prod(x.shape) else P()),
+                            _spec(runner), runner, is_leaf=_is_spec)
 
     def _on_devices(self, fn, args: tuple, in_specs: tuple, out_specs):
         """fn(*args) on every device's share. fn sees one device's share (sharded leaves without
@@ -260,10 +265,11 @@ class Trainer:
             learners, metrics = jax.lax.scan(one_group, runner.learners, groups)
         else:
             learners, metrics = jax.lax.scan(one_update, runner.learners, k_upd)
-        # The actor loss is the mean over the updates that stepped the actor (0 when none did).
-        n_actor = jnp.sum(metrics.pop("actor_steps"))
-        metrics["actor_loss"] = jnp.sum(metrics["actor_loss"]) / jnp.maximum(n_actor, 1.0)
-        return learners, jax.tree.map(lambda m: jax.lax.pmean(jnp.mean(m), AXIS), metrics)
+        # actor_loss: the sum over the updates that stepped the actor; actor_steps: how many did
+        # (the chunk divides, so that its figure is the mean over its actor steps).
+        metrics = {k: jnp.sum(v) if k in ("actor_loss", "actor_steps") else jnp.mean(v)
+                   for k, v in metrics.items()}
+        return learners, jax.tree.map(lambda m: jax.lax.pmean(m, AXIS), metrics)
 
     def iteration(self, runner: Runner, opponents=None) -> tuple[Runner, dict]:
         """One iteration on one device's share (inside the sharded loop: env and buffers without
@@ -281,7 +287,8 @@ class Trainer:
         buffers = jax.vmap(jax.vmap(replay.add))(runner.buffers, per_player)
         runner = runner.replace(env=env, buffers=buffers)
         started = (runner.iteration + 1) * cfg.num_envs >= cfg.learning_starts
-        zero = {"critic_loss": jnp.zeros(()), "actor_loss": jnp.zeros(()), "q": jnp.zeros(())}
+        zero = {"critic_loss": jnp.zeros(()), "actor_loss": jnp.zeros(()), "actor_steps": jnp.zeros(()),
+                "q": jnp.zeros(())}
         if cfg.updates_per_iter:
             learners, upd = jax.lax.cond(started, lambda r: self._update_learners(r, keys[:, 2]),
                                          lambda r: (r.learners, zero), runner)
@@ -317,7 +324,9 @@ class Trainer:
         runner, metrics = jax.lax.scan(body, runner, None, length=n_iters)
         per_seed = {"episode_return/seed": jnp.sum(metrics.pop("return_sum/seed"), 0) / jnp.maximum(
             jnp.sum(metrics["episodes/seed"], 0), 1.0), "episodes/seed": jnp.sum(metrics.pop("episodes/seed"), 0)}
-        return runner, jax.tree.map(jnp.mean, metrics) | per_seed | {
+        n_actor = jnp.maximum(jnp.sum(metrics.pop("actor_steps")), 1.0)  # the chunk's actor steps
+        actor = {"actor_loss": jnp.sum(metrics.pop("actor_loss")) / n_actor}
+        return runner, jax.tree.map(jnp.mean, metrics) | per_seed | actor | {
             "episodes": jnp.sum(metrics["episodes"]), "goals": jnp.sum(metrics["goals"]),
             "nonfinite": jnp.sum(metrics["nonfinite"])}
 
