@@ -24,7 +24,8 @@
 #               with the flags if they were faster. speed_profile: the profiles alone.
 #   next        speed_profile; then 1v0 at the defaults with n_step=1 and n_step=3, one seed each,
 #               4M steps evaluated every 1M (what 3-step targets buy per second; stagger_starts is
-#               on in both); the payoff benchmark on the n_step=3 run's pool.
+#               on in both; the command-buffer flags where they were faster); the payoff benchmark
+#               on the n_step=3 run's pool.
 set -u
 PLAN=${1:-curriculum}
 J=/tmp/job
@@ -120,21 +121,29 @@ $P 2>&1 | quiet >> "$J/profile.log"
 XLA_FLAGS="$CMDBUF" $P --parts chunk 2>&1 | quiet >> "$J/profile.log"
 }
 
-speed() {
-speed_profile
-flags=$(python3 - "$J/speed.jsonl" "$CMDBUF" <<'PY'
+faster_flags() {  # $CMDBUF if speed_profile found its chunk more than 5 % faster, else nothing
+python3 - "$J/speed.jsonl" "$CMDBUF" <<'PY'
 import json, sys
-rows = [json.loads(l) for l in open(sys.argv[1])]
+try:
+    rows = [json.loads(l) for l in open(sys.argv[1])]
+except OSError:
+    rows = []
 print(sys.argv[2] if len(rows) == 2 and rows[1]["env_sps"] > 1.05 * rows[0]["env_sps"] else "")
 PY
-)
+}
+
+speed() {
+speed_profile
+flags=$(faster_flags)
 step "1v0 defaults, 1 seed, 8M steps, XLA_FLAGS='$flags'"
 XLA_FLAGS="$flags" $T1 eval_every=1000000 run_dir=/tmp/cur/s1 2>&1 | quiet >> "$J/curriculum.log"
 }
 
-nstep() {  # $1: n_step
-step "1v0 defaults, 1 seed, n_step=$1, 4M steps"
-$T1 n_step=$1 total_steps=4000000 eval_every=1000000 run_dir=/tmp/cur/n$1 2>&1 | quiet >> "$J/curriculum.log"
+nstep() {  # $1: n_step; with the command-buffer flags where speed_profile found them faster
+flags=$(faster_flags)
+step "1v0 defaults, 1 seed, n_step=$1, 4M steps, XLA_FLAGS='$flags'"
+XLA_FLAGS="$flags" $T1 n_step=$1 total_steps=4000000 eval_every=1000000 run_dir=/tmp/cur/n$1 2>&1 \
+  | quiet >> "$J/curriculum.log"
 }
 
 case "$PLAN" in
