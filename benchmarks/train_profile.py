@@ -39,10 +39,9 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."
 from mjx_soccer.runtime import configure_cpu_threads  # noqa: E402
 
 configure_cpu_threads()
-from jax.sharding import PartitionSpec as P  # noqa: E402
 
 from benchmarks.timing import bench_trainer, timed  # noqa: E402
-from mjx_soccer.training.loop import Trainer, _spec  # noqa: E402
+from mjx_soccer.training.loop import Trainer  # noqa: E402
 
 
 def _median_time(fn, repeats: int) -> float:
@@ -57,10 +56,7 @@ def _trainer(args, **overrides) -> Trainer:
 
 def _updates_fn(trainer: Trainer, grouped: bool | None = None):
     """A jitted function: the loop's updates_per_iter updates on a runner's buffers -> learners."""
-    def run(runner):
-        return trainer._on_devices(lambda r: trainer._update_learners(r, r.key, grouped), (runner,),
-                                   (_spec(runner),), (P(), P()))
-    return jax.jit(run)
+    return jax.jit(lambda runner: trainer.updates(runner, grouped))
 
 
 def profile(args) -> dict:
@@ -79,12 +75,13 @@ def profile(args) -> dict:
     if args.parts == "all":
         collector = _trainer(args, updates_per_iter=0)
         t_collect = _median_time(lambda: chunk(collector), args.repeats)
-        upd = _updates_fn(trainer)
-        t_updates = _median_time(lambda: jax.block_until_ready(upd(state["runner"])), args.repeats)
-        cond = _updates_fn(trainer, grouped=False)
-        t_cond = _median_time(lambda: jax.block_until_ready(cond(state["runner"])), args.repeats)
-        critic_only = _updates_fn(_trainer(args, policy_delay=10 ** 9))
-        t_critic = _median_time(lambda: jax.block_until_ready(critic_only(state["runner"])), args.repeats)
+
+        def time_updates(fn):  # a jitted updates function on the buffers the chunks filled
+            return _median_time(lambda: jax.block_until_ready(fn(state["runner"])), args.repeats)
+
+        t_updates = time_updates(_updates_fn(trainer))
+        t_cond = time_updates(_updates_fn(trainer, grouped=False))
+        t_critic = time_updates(_updates_fn(_trainer(args, policy_delay=10 ** 9)))
     cfg = trainer.cfg
     steps = args.iters * cfg.num_envs * cfg.num_seeds
     out = dict(stage=args.stage, num_envs=cfg.num_envs, batch=cfg.batch_size, updates=cfg.updates_per_iter,

@@ -215,10 +215,8 @@ def test_grouped_updates_compute_what_the_cond_on_the_step_count_does():
     """When policy_delay divides updates_per_iter the loop's updates run as groups of critic
     steps and one actor step, without a lax.cond; the learners come out as the cond path's (1v1,
     so the batches mix both buffers under ES, two seeds, 3-step targets)."""
-    from jax.sharding import PartitionSpec as P
-
     from mjx_soccer.agents import replay
-    from mjx_soccer.training.loop import Trainer, _spec
+    from mjx_soccer.training.loop import Trainer
 
     cfg = parse_overrides(["stage=1v1", "preset=smoke", "num_seeds=2", "updates_per_iter=4", "policy_delay=2",
                            "n_step=3"])
@@ -237,8 +235,7 @@ def test_grouped_updates_compute_what_the_cond_on_the_step_count_does():
     r = r.replace(buffers=jax.vmap(jax.vmap(jax.vmap(replay.add)))(r.buffers, trans))
 
     def fn(grouped):
-        return lambda rr: trainer._on_devices(lambda x: trainer._update_learners(x, x.key, grouped), (rr,),
-                                              (_spec(rr),), (P(), P()))
+        return lambda rr: trainer.updates(rr, grouped)
 
     # The default takes the grouped path: no cond in its program, one in the other's.
     assert "cond[" not in str(jax.make_jaxpr(fn(None))(r)) and "cond[" in str(jax.make_jaxpr(fn(False))(r))

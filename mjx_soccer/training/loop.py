@@ -271,6 +271,13 @@ class Trainer:
                    for k, v in metrics.items()}
         return learners, jax.tree.map(lambda m: jax.lax.pmean(m, AXIS), metrics)
 
+    def updates(self, runner: Runner, grouped: bool | None = None) -> tuple[TD3State, dict]:
+        """The loop's updates_per_iter updates of every learner on a runner's buffers, on every
+        device, outside the loop (benchmarks and tests time and compare them): (learners,
+        metrics). grouped as _update_learners."""
+        return self._on_devices(lambda r: self._update_learners(r, r.key, grouped), (runner,), (_spec(runner),),
+                                (P(), P()))
+
     def iteration(self, runner: Runner, opponents=None) -> tuple[Runner, dict]:
         """One iteration on one device's share (inside the sharded loop: env and buffers without
         the device axis). Metrics are already reduced over devices."""
