@@ -25,7 +25,13 @@
 #   next        speed_profile; then 1v0 at the defaults with n_step=1 and n_step=3, one seed each,
 #               4M steps evaluated every 1M (what 3-step targets buy per second; stagger_starts is
 #               on in both; the command-buffer flags where they were faster); the payoff benchmark
-#               on the n_step=3 run's pool.
+#               on the n_step=3 run's pool. Its three calls (2026-12-13, H100) ran it all.
+#   repro       the curriculum at the three-step default, sized for one session's device time
+#               (about 25 minutes): 1v0 for 3M steps (99.6-99.8 % there, seventh session) with
+#               snapshots every 40k steps; its selection; 1v1 at 4,096 matches, 64 x 8,192, 9M
+#               steps; its selection; 2v2 with HCT at 4,096 matches, 32 x 8,192, 10M steps.
+#               Every stage's selected agent comes back in job.tgz (selected.msgpack), to ship.
+#               Then the ES ablation: the same 1v1 with es=false (issue 6; paper: ES about +20 %).
 set -u
 PLAN=${1:-curriculum}
 J=/tmp/job
@@ -49,6 +55,21 @@ $CUR stages=1v1 num_envs=4096 batch_size=8192 updates_per_iter=64 total_steps=90
 step "curriculum 2v2 (HCT 0.1 s, 4,096 matches, 32 x 8,192, 12M steps)"
 $CUR stages=2v2 control_timestep=0.1 num_envs=4096 batch_size=8192 updates_per_iter=32 total_steps=12000000 \
   2>&1 | quiet >> "$J/curriculum.log"
+}
+
+repro() {  # issues 4 and 6: the curriculum with three-step targets (the default since the seventh session)
+CUR="python3 -m mjx_soccer.curriculum root=/tmp/cur eval_every=1000000 task_episodes=1000 payoff_episodes=500 max_finalists=4 slots=32768"
+step "curriculum 1v0 (1,024 matches, 64 x 4,096, 3M steps, n_step=3)"
+$CUR stages=1v0 total_steps=3000000 snapshot_every=40000 2>&1 | quiet >> "$J/curriculum.log"
+step "curriculum 1v1 (4,096 matches, 64 x 8,192, 9M steps, n_step=3)"
+$CUR stages=1v1 snapshot_every=80000 num_envs=4096 batch_size=8192 updates_per_iter=64 total_steps=9000000 \
+  2>&1 | quiet >> "$J/curriculum.log"
+step "curriculum 2v2 (HCT 0.1 s, 4,096 matches, 32 x 8,192, 10M steps, n_step=3)"
+$CUR stages=2v2 snapshot_every=80000 control_timestep=0.1 num_envs=4096 batch_size=8192 updates_per_iter=32 \
+  total_steps=10000000 2>&1 | quiet >> "$J/curriculum.log"
+step "ablation: 1v1 without ES against the same selected 1v0 agent (otherwise as the curriculum's 1v1)"
+python3 -m mjx_soccer.train stage=1v1 opponent=/tmp/cur/1v0 es=false num_envs=4096 batch_size=8192 updates_per_iter=64 \
+  total_steps=9000000 eval_every=1000000 snapshot_every=80000 run_dir=/tmp/cur/1v1_noes 2>&1 | quiet >> "$J/curriculum.log"
 }
 
 payoff() {  # $1: a folder of snapshots; none: random agents, whose matches all run to the time limit
@@ -154,6 +175,7 @@ case "$PLAN" in
   speed) speed ;;
   speed_profile) speed_profile ;;
   next) speed_profile; nstep 1; nstep 3; payoff /tmp/cur/n3/snapshots ;;
+  repro) repro ;;
   learn) profile; learn256; payoff /tmp/cur/r256/snapshots; learn64; profile_more ;;
   *) step "unknown plan $PLAN"; exit 2 ;;
 esac

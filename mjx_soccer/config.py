@@ -78,7 +78,7 @@ class TrainConfig:
     tau: float = TD3Config.tau
     """Soft target update rate, applied on policy-update steps."""
     policy_delay: int = TD3Config.policy_delay
-    n_step: int = 1
+    n_step: int = 3
     """Rewards folded into each TD target: 1 is the paper's TD3; n > 1 sums up to n discounted
     rewards of the same match (stopping where it ended) and bootstraps with gamma^k, k the rewards
     folded, as FastTD3's `num_steps` (1 by default, 3 in several of its task presets). Stores a

@@ -128,10 +128,14 @@ def test_killed_run_resumes_from_its_last_checkpoint(tmp_path):
 
 
 def test_scan_matches_a_python_loop_of_iterations():
-    """train_chunk's lax.scan over 2 iterations equals running one iteration twice."""
+    """train_chunk's lax.scan over 2 iterations equals running one iteration twice.
+
+    One-step targets: the two programs' physics differ by float noise (next_obs by up to 2e-5 in
+    the second row), and with n_step=3 every first-row sample bootstraps from that row too, which
+    carries the noise into the learners at 1e-4 relative (seen); n-step sampling has its own tests."""
     from mjx_soccer.training.loop import Trainer
 
-    cfg = parse_overrides(["stage=1v0", "preset=smoke", "random_steps=8", "learning_starts=8"])
+    cfg = parse_overrides(["stage=1v0", "preset=smoke", "random_steps=8", "learning_starts=8", "n_step=1"])
     trainer = Trainer(cfg)
     a = trainer.init(jax.random.PRNGKey(5))
     for _ in range(2):
@@ -147,7 +151,7 @@ def test_seeds_train_side_by_side_independently():
     from mjx_soccer.training.loop import Trainer
 
     cfg = parse_overrides(["stage=1v0", "preset=smoke", "num_seeds=2", "random_steps=0", "learning_starts=0",
-                           "lr_per_seed=0,1e-3"])
+                           "lr_per_seed=0,1e-3", "n_step=1"])  # n_step=1: the paper's one-step targets
     trainer = Trainer(cfg)
     r = trainer.init(jax.random.PRNGKey(0))
     critic0 = [np.asarray(x) for x in jax.tree.leaves(r.learners.critic)]
