@@ -9,6 +9,11 @@ time limit, the worst case), plays them in 1v1
 (--format) for --episodes matches per pairing, unordered (each pair once) and, with --ordered,
 every ordered pairing (agents x agents), and prints the wall-clock including compilation (the
 issue's figure), the warm wall-clock of a second call and match-steps/s.
+
+Then the spread of the pairings' mean match lengths and what it costs: every pairing has its own
+slots, so a call lasts at least as long as its slowest pairing needs (episodes x its mean length
+/ its slots, in loop steps), while the same work spread evenly over all slots would need only the
+mean pairing's. Their ratio ("imbalance") bounds what moving slots between pairings could save.
 """
 
 from __future__ import annotations
@@ -85,6 +90,12 @@ def main(argv=None) -> int:
         sps = pairs * args.episodes * mean_len / times[1]
         print(f"{pairs:>8} {args.episodes:>8} {times[0]:>12.1f} {times[1]:>11.1f} {mean_len:>11.1f} {sps:>13,.0f} "
               f"{names[int(np.argmax(ratings))]:>10}", flush=True)
+        lengths = np.asarray(pairings["episode_length"])
+        k = matches.slots_per_pairing(min(pairs, 1024), args.episodes)  # payoff_matrix's max_pairings
+        slowest, even = args.episodes * lengths.max() / k, args.episodes * lengths.mean() / k
+        print(f"# pairings' mean match length: min {lengths.min():.1f}, median {np.median(lengths):.1f}, max "
+              f"{lengths.max():.1f} steps; {k} slots per pairing; loop steps >= {slowest:,.0f} (slowest pairing) "
+              f"against {even:,.0f} spread evenly: imbalance {slowest / even:.2f}", flush=True)
     return 0
 
 

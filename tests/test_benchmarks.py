@@ -95,3 +95,5 @@ def test_every_benchmark_runs_at_tiny_sizes(capsys, tmp_path):
     row = _table_row(out, "3")  # 3 pairings of 3 agents
     assert row[1] == "2" and all(_number(c) > 0 for c in row[2:6]), out
     assert re.search(r"first call \(unordered\): [0-9.]+ s", out)
+    imbalance = re.search(r"2 slots per pairing; .* imbalance ([0-9.]+)", out)  # ceil(8 / 3) > 2 episodes
+    assert imbalance and float(imbalance.group(1)) >= 1.0, out
