@@ -32,6 +32,9 @@
 #               steps; its selection; 2v2 with HCT at 4,096 matches, 32 x 8,192, 10M steps.
 #               Every stage's selected agent comes back in job.tgz (selected.msgpack), to ship.
 #               Then the ES ablation: the same 1v1 with es=false (issue 6; paper: ES about +20 %).
+#               It starts with `unroll`: env_sps with MJX's solver loop as a while loop (the
+#               default) against unrolled (unroll_solver=true), 1v1 at 1,024 and 65,536 matches
+#               and 2v2 at 65,536, in the same call.
 set -u
 PLAN=${1:-curriculum}
 J=/tmp/job
@@ -55,6 +58,15 @@ $CUR stages=1v1 num_envs=4096 batch_size=8192 updates_per_iter=64 total_steps=90
 step "curriculum 2v2 (HCT 0.1 s, 4,096 matches, 32 x 8,192, 12M steps)"
 $CUR stages=2v2 control_timestep=0.1 num_envs=4096 batch_size=8192 updates_per_iter=32 total_steps=12000000 \
   2>&1 | quiet >> "$J/curriculum.log"
+}
+
+unroll() {  # issue 2: does the GPU wait for the host at each solver iteration?
+step "env_sps: the solver's while loop against unroll_solver=true"
+B="python3 benchmarks/env_sps.py --steps 40 --repeats 2 --dm-control-steps 0 --json $J/unroll.jsonl"
+for set in "" "--set unroll_solver=true"; do
+  $B --scenarios 1v1 --batch-sizes 1024,65536 $set 2>&1 | quiet >> "$J/env_sps.log"
+  $B --scenarios 2v2 --batch-sizes 65536 $set 2>&1 | quiet >> "$J/env_sps.log"
+done
 }
 
 repro() {  # issues 4 and 6: the curriculum with three-step targets (the default since the seventh session)
@@ -175,7 +187,7 @@ case "$PLAN" in
   speed) speed ;;
   speed_profile) speed_profile ;;
   next) speed_profile; nstep 1; nstep 3; payoff /tmp/cur/n3/snapshots ;;
-  repro) repro ;;
+  repro) unroll; repro ;;
   learn) profile; learn256; payoff /tmp/cur/r256/snapshots; learn64; profile_more ;;
   *) step "unknown plan $PLAN"; exit 2 ;;
 esac

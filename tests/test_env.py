@@ -88,6 +88,21 @@ def test_solver_option_reaches_the_model():
     assert (newton.opt.solver, newton.opt.iterations, newton.opt.ls_iterations) == (mujoco.mjtSolver.mjSOL_NEWTON, 5, 3)
 
 
+@pytest.mark.parametrize("solver", ["cg", pytest.param("newton", marks=pytest.mark.slow)])
+def test_unrolled_solver_steps_as_mjx_step(compiled, solver):
+    """unroll_solver=True: the solver's while loop written out, the same physics to float noise."""
+    options = {} if solver == "cg" else {"solver": solver}  # cg: the default env the other tests share
+    loop, unrolled = compiled(1, 1, **options), compiled(1, 1, unroll_solver=True, **options)
+    s = loop.vreset(jax.random.split(jax.random.PRNGKey(3), 3))
+    actions = jax.random.uniform(jax.random.PRNGKey(4), (3, 2, 2), minval=-1.0, maxval=1.0)
+    a, b = loop.vstep(s, actions), unrolled.vstep(s, actions)
+    for x, y in ((a.data.qpos, b.data.qpos), (a.data.qvel, b.data.qvel), (a.obs, b.obs)):
+        np.testing.assert_allclose(np.asarray(x), np.asarray(y), atol=1e-5)
+    assert float(jnp.abs(a.data.qvel - s.data.qvel).max()) > 0.1  # the step moved the matches
+    jaxpr = lambda c: str(jax.make_jaxpr(c.env.step)(jax.tree.map(lambda x: x[0], s), actions[0]))
+    assert "while[" in jaxpr(loop) and "while[" not in jaxpr(unrolled)  # the loop is gone
+
+
 def test_derived_config():
     cfg = EnvConfig(home=1, away=0)
     assert cfg.max_episode_steps == 600 and cfg.n_substeps == 10

@@ -61,6 +61,10 @@ class EnvConfig:
     """Solver iterations per physics step (CG: 2 fails parity; Newton: 2 passes, 1 diverges)."""
     ls_iterations: int = 4
     """Line-search iterations per solver iteration."""
+    unroll_solver: bool = False
+    """Run the solver's iterations as straight-line code instead of MJX's while loop, whose
+    predicate a GPU evaluates on the host every iteration (mjx_soccer/env/physics.py). The same
+    iterations and the same physics (tests/test_env.py); its speed is to be measured on a GPU."""
     cone: str = "elliptic"
     """Friction cone: 'elliptic' (dm_control's) or 'pyramidal' (fails the rolling-ball parity test)."""
     implicit_damping: bool = False

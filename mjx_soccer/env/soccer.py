@@ -18,7 +18,7 @@ import jax.numpy as jnp
 import numpy as np
 from mujoco import mjx
 
-from mjx_soccer.env import arena, obs as obs_lib, reward as reward_lib
+from mjx_soccer.env import arena, obs as obs_lib, physics, reward as reward_lib
 from mjx_soccer.env.config import EnvConfig
 
 # MJX logs a warning per import when mujoco-warp is absent; the 'jax' backend is all we use.
@@ -237,7 +237,7 @@ class SoccerEnv:
 
         def substep(carry, _):
             d, scored, first = carry
-            d = mjx.step(model, d)
+            d = physics.step(model, d, self.cfg.unroll_solver)
             b = self.layout.ball_qpos
             goal = self._goal(d.qpos[b:b + 3], pitch)
             scored = jnp.where(scored == 0, goal, scored)
