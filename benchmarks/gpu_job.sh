@@ -31,10 +31,10 @@
 #               snapshots every 40k steps; its selection; 1v1 at 4,096 matches, 64 x 8,192, 9M
 #               steps; its selection; 2v2 with HCT at 4,096 matches, 32 x 8,192, 10M steps.
 #               Every stage's selected agent comes back in job.tgz (selected.msgpack), to ship.
-#               Then the ES ablation: the same 1v1 with es=false (issue 6; paper: ES about +20 %).
-#               It starts with `unroll`: env_sps with MJX's solver loop as a while loop (the
-#               default) against unrolled (unroll_solver=true), 1v1 at 1,024 and 65,536 matches
-#               and 2v2 at 65,536, in the same call.
+#               Then `unroll`: env_sps with MJX's solver loop as a while loop (the default)
+#               against unrolled (unroll_solver=true), 1v1 at 1,024 and 65,536 matches and 2v2
+#               at 65,536, in the same call; last the ES ablation: the same 1v1 with es=false
+#               (issue 6; paper: ES about +20 %), which the device time may cut.
 set -u
 PLAN=${1:-curriculum}
 J=/tmp/job
@@ -79,6 +79,7 @@ $CUR stages=1v1 snapshot_every=80000 num_envs=4096 batch_size=8192 updates_per_i
 step "curriculum 2v2 (HCT 0.1 s, 4,096 matches, 32 x 8,192, 10M steps, n_step=3)"
 $CUR stages=2v2 snapshot_every=80000 control_timestep=0.1 num_envs=4096 batch_size=8192 updates_per_iter=32 \
   total_steps=10000000 2>&1 | quiet >> "$J/curriculum.log"
+unroll
 step "ablation: 1v1 without ES against the same selected 1v0 agent (otherwise as the curriculum's 1v1)"
 python3 -m mjx_soccer.train stage=1v1 opponent=/tmp/cur/1v0 es=false num_envs=4096 batch_size=8192 updates_per_iter=64 \
   total_steps=9000000 eval_every=1000000 snapshot_every=80000 run_dir=/tmp/cur/1v1_noes 2>&1 | quiet >> "$J/curriculum.log"
@@ -187,7 +188,8 @@ case "$PLAN" in
   speed) speed ;;
   speed_profile) speed_profile ;;
   next) speed_profile; nstep 1; nstep 3; payoff /tmp/cur/n3/snapshots ;;
-  repro) unroll; repro ;;
+  repro) repro ;;
+  unroll) unroll ;;
   learn) profile; learn256; payoff /tmp/cur/r256/snapshots; learn64; profile_more ;;
   *) step "unknown plan $PLAN"; exit 2 ;;
 esac
