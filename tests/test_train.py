@@ -151,7 +151,7 @@ def test_seeds_train_side_by_side_independently():
     from mjx_soccer.training.loop import Trainer
 
     cfg = parse_overrides(["stage=1v0", "preset=smoke", "num_seeds=2", "random_steps=0", "learning_starts=0",
-                           "lr_per_seed=0,1e-3", "n_step=1"])  # n_step=1: the paper's one-step targets
+                           "lr_per_seed=0,1e-3", "n_step=1"])  # keeps the one-step path covered
     trainer = Trainer(cfg)
     r = trainer.init(jax.random.PRNGKey(0))
     critic0 = [np.asarray(x) for x in jax.tree.leaves(r.learners.critic)]
