@@ -33,7 +33,7 @@
 #               Every stage's selected agent comes back in job.tgz (selected.msgpack), to ship.
 #               Then `unroll`: env_sps with MJX's solver loop as a while loop (the default)
 #               against unrolled (unroll_solver=true), 1v1 at 1,024 and 65,536 matches and 2v2
-#               at 65,536, in the same call; last the ES ablation: the same 1v1 with es=false
+#               at 65,536, and the 1v0 defaults' training chunk with each; last the ES ablation: the same 1v1 with es=false
 #               (issue 6; paper: ES about +20 %), which the device time may cut.
 set -u
 PLAN=${1:-curriculum}
@@ -66,6 +66,10 @@ B="python3 benchmarks/env_sps.py --steps 40 --repeats 2 --dm-control-steps 0 --j
 for set in "" "--set unroll_solver=true"; do
   $B --scenarios 1v1 --batch-sizes 1024,65536 $set 2>&1 | quiet >> "$J/env_sps.log"
   $B --scenarios 2v2 --batch-sizes 65536 $set 2>&1 | quiet >> "$J/env_sps.log"
+done
+step "train_profile chunk, 1v0 defaults: the solver's while loop against unroll_solver=true"
+for set in "" "--set unroll_solver=true"; do
+  python3 benchmarks/train_profile.py --parts chunk --json "$J/unroll_train.jsonl" $set 2>&1 | quiet >> "$J/profile.log"
 done
 }
 

@@ -171,6 +171,8 @@ def main(argv=None) -> int:
           f"XLA_FLAGS={os.environ.get('XLA_FLAGS', '')!r}")
     r = profile(args)
     r["xla_flags"] = os.environ.get("XLA_FLAGS", "")
+    r["overrides"] = args.set
+    print(f"# overrides: {args.set}")
     print(f"\n{'stage':>5} {'envs':>6} {'batch':>6} {'upd/it':>6} {'seeds':>5} {'env steps/s':>12} "
           f"{'chunk s':>8} {'collect s':>9} {'updates s':>9} {'cond s':>8} {'critic s':>8} {'ms/update':>9} "
           f"{'actor share':>11} {'collect share':>13}")

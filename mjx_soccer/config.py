@@ -92,6 +92,9 @@ class TrainConfig:
     """Experience sharing with frozen opponents (stages with opponents)."""
     control_timestep: float = 0.05
     physics_timestep: float = 0.005
+    unroll_solver: bool = False
+    """The arena's constraint solver as straight-line code instead of MJX's while loop (EnvConfig's
+    option of the same name; the same physics)."""
     reward: str = "dense"
     time_limit: float | None = None
     eval_control_timestep: float = 0.05
@@ -164,7 +167,8 @@ class TrainConfig:
     def env_config(self, **changes) -> EnvConfig:
         home, away = self.teams
         values = dict(home=home, away=away, control_timestep=self.control_timestep,
-                      physics_timestep=self.physics_timestep, reward=self.reward, time_limit=self.time_limit)
+                      physics_timestep=self.physics_timestep, reward=self.reward, time_limit=self.time_limit,
+                      unroll_solver=self.unroll_solver)
         return EnvConfig(**(values | changes))
 
     def td3_config(self) -> TD3Config:

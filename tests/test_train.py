@@ -83,6 +83,14 @@ def test_bad_overrides_exit_2_with_one_line(args, needle, capsys):
     assert needle in err and "\n" not in err and "Traceback" not in err
 
 
+def test_arena_options_reach_the_env():
+    cfg = parse_overrides(["stage=2v2", "opponent=shipped:1v1", "control_timestep=0.1", "unroll_solver=true",
+                           "reward=sparse"])
+    env = cfg.env_config()
+    assert (env.home, env.away, env.control_timestep, env.unroll_solver, env.reward) == (2, 2, 0.1, True, "sparse")
+    assert parse_overrides(["stage=1v0"]).env_config().unroll_solver is False
+
+
 def test_changed_settings_refuse_to_resume(smoke_run, capsys):
     run_dir, _ = smoke_run
     assert train.main(["stage=1v0", "preset=smoke", f"run_dir={run_dir}", "gamma=0.9"]) == 2
