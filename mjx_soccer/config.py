@@ -284,5 +284,13 @@ def to_dict(cfg: TrainConfig) -> dict:
     return {k: (list(v) if isinstance(v, tuple) else v) for k, v in dataclasses.asdict(cfg).items()}
 
 
+# Settings that a saved config.json may predate, with the value the runs of that time had where
+# it is not today's default: a run directory from before n-step targets holds one-step buffers
+# (no truncated flags), so it must resume as n_step=1, or be refused for another n_step.
+PREDATED = {"n_step": 1}
+
+
 def from_dict(values: dict) -> TrainConfig:
+    """A saved config.json (its fields; PREDATED for those it lacks, the defaults for the rest)."""
+    values = PREDATED | values
     return TrainConfig(**{k: tuple(v) if isinstance(v, list) else v for k, v in values.items() if k in _FIELDS})

@@ -97,6 +97,17 @@ def test_changed_settings_refuse_to_resume(smoke_run, capsys):
     assert "gamma" in capsys.readouterr().err
 
 
+def test_a_run_from_before_n_step_resumes_only_with_one_step_targets(smoke_run, tmp_path, capsys):
+    run_dir, _ = smoke_run
+    with open(os.path.join(run_dir, "config.json")) as f:
+        old = json.load(f)
+    del old["n_step"]  # as written before the field existed (one-step buffers, no truncated flags)
+    old["run_dir"] = str(tmp_path)
+    (tmp_path / "config.json").write_text(json.dumps(old))
+    assert train.main(["stage=1v0", "preset=smoke", f"run_dir={tmp_path}"]) == 2
+    assert "other settings (n_step)" in capsys.readouterr().err
+
+
 def _final_params(run_dir):
     return checkpoint.load_params(os.path.join(run_dir, "final_policy.msgpack"))[0]
 
