@@ -78,15 +78,15 @@ CUR="python3 -m mjx_soccer.curriculum root=/tmp/cur eval_every=1000000 task_epis
 step "curriculum 1v0 (1,024 matches, 64 x 4,096, 3M steps, n_step=3)"
 $CUR stages=1v0 total_steps=3000000 snapshot_every=40000 2>&1 | quiet >> "$J/curriculum.log"
 step "curriculum 1v1 (4,096 matches, 64 x 8,192, 9M steps, n_step=3)"
-$CUR stages=1v1 snapshot_every=80000 num_envs=4096 batch_size=8192 updates_per_iter=64 total_steps=9000000 \
-  2>&1 | quiet >> "$J/curriculum.log"
+S1V1="num_envs=4096 batch_size=8192 updates_per_iter=64 total_steps=9000000 snapshot_every=80000"  # also the ablation's
+$CUR stages=1v1 $S1V1 2>&1 | quiet >> "$J/curriculum.log"
 step "curriculum 2v2 (HCT 0.1 s, 4,096 matches, 32 x 8,192, 10M steps, n_step=3)"
 $CUR stages=2v2 snapshot_every=80000 control_timestep=0.1 num_envs=4096 batch_size=8192 updates_per_iter=32 \
   total_steps=10000000 2>&1 | quiet >> "$J/curriculum.log"
 unroll
 step "ablation: 1v1 without ES against the same selected 1v0 agent (otherwise as the curriculum's 1v1)"
-python3 -m mjx_soccer.train stage=1v1 opponent=/tmp/cur/1v0 es=false num_envs=4096 batch_size=8192 updates_per_iter=64 \
-  total_steps=9000000 eval_every=1000000 snapshot_every=80000 run_dir=/tmp/cur/1v1_noes 2>&1 | quiet >> "$J/curriculum.log"
+python3 -m mjx_soccer.train stage=1v1 opponent=/tmp/cur/1v0 es=false $S1V1 eval_every=1000000 run_dir=/tmp/cur/1v1_noes \
+  2>&1 | quiet >> "$J/curriculum.log"
 }
 
 payoff() {  # $1: a folder of snapshots; none: random agents, whose matches all run to the time limit

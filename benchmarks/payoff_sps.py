@@ -38,7 +38,7 @@ from mjx_soccer.agents.policy import load_agents  # noqa: E402
 from mjx_soccer.env.config import EnvConfig  # noqa: E402
 from mjx_soccer.evaluation.match import Matches  # noqa: E402
 from mjx_soccer.evaluation.nash import nash_averaging  # noqa: E402
-from mjx_soccer.evaluation.selection import payoff_matrix  # noqa: E402
+from mjx_soccer.evaluation.selection import MAX_PAIRINGS, payoff_matrix  # noqa: E402
 
 
 def population(args):
@@ -91,7 +91,7 @@ def main(argv=None) -> int:
         print(f"{pairs:>8} {args.episodes:>8} {times[0]:>12.1f} {times[1]:>11.1f} {mean_len:>11.1f} {sps:>13,.0f} "
               f"{names[int(np.argmax(ratings))]:>10}", flush=True)
         lengths = np.asarray(pairings["episode_length"])
-        k = matches.slots_per_pairing(min(pairs, 1024), args.episodes)  # payoff_matrix's max_pairings
+        k = matches.slots_per_pairing(min(pairs, MAX_PAIRINGS), args.episodes)  # as payoff_matrix's calls
         slowest, even = args.episodes * lengths.max() / k, args.episodes * lengths.mean() / k
         print(f"# pairings' mean match length: min {lengths.min():.1f}, median {np.median(lengths):.1f}, max "
               f"{lengths.max():.1f} steps; {k} slots per pairing; loop steps >= {slowest:,.0f} (slowest pairing) "

@@ -120,8 +120,12 @@ def gather(params, index) -> object:
     return jax.tree.map(lambda x: x[idx], params)
 
 
+MAX_PAIRINGS = 1024
+"""Pairings per compiled call of payoff_matrix by default."""
+
+
 def payoff_matrix(matches: Matches, params, teams: list[tuple[int, ...]], key, episodes: int,
-                  ordered: bool = False, max_pairings: int = 1024) -> tuple[np.ndarray, dict]:
+                  ordered: bool = False, max_pairings: int = MAX_PAIRINGS) -> tuple[np.ndarray, dict]:
     """Antisymmetric payoff [C, C] of expected goal difference between teams (tuples of agent
     indices into params [N, ...]), and the per-pairing results.
 
