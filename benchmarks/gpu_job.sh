@@ -35,6 +35,10 @@
 #               against unrolled (unroll_solver=true), 1v1 at 1,024 and 65,536 matches and 2v2
 #               at 65,536, and the 1v0 defaults' training chunk with each; last the ES ablation: the same 1v1 with es=false
 #               (issue 6; paper: ES about +20 %), which the device time may cut.
+#   ablations   issue 6's ablations against the shipped opponents, one run each at the repro's sizes:
+#               1v1 with ES, without ES; 2v2 with HCT (train at 0.1 s), without (0.05 s); 1v1 with
+#               the sparse reward (about 25 minutes of device time in all; the order puts each
+#               pair's runs next to each other, so a cut loses the last comparison only)
 set -u
 PLAN=${1:-curriculum}
 J=/tmp/job
@@ -87,6 +91,21 @@ unroll
 step "ablation: 1v1 without ES against the same selected 1v0 agent (otherwise as the curriculum's 1v1)"
 python3 -m mjx_soccer.train stage=1v1 opponent=/tmp/cur/1v0 es=false $S1V1 eval_every=1000000 run_dir=/tmp/cur/1v1_noes \
   2>&1 | quiet >> "$J/curriculum.log"
+}
+
+ablations() {  # issue 6's ablations, each stage against the shipped opponents (a bare machine has no
+  # earlier stage): 1v1 with and without ES; 2v2 with and without HCT; 1v1 with the sparse reward
+S1V1="num_envs=4096 batch_size=8192 updates_per_iter=64 total_steps=9000000 eval_every=1000000"
+S2V2="num_envs=4096 batch_size=8192 updates_per_iter=32 total_steps=10000000 eval_every=1000000"
+TR="python3 -m mjx_soccer.train"
+for v in "es=true" "es=false" "reward=sparse"; do
+  step "ablation 1v1 $v against shipped:1v0 ($S1V1)"
+  $TR stage=1v1 opponent=shipped:1v0 $v $S1V1 run_dir=/tmp/cur/1v1_${v/=/_} 2>&1 | quiet >> "$J/curriculum.log"
+  [ "$v" = "es=false" ] && for hct in "control_timestep=0.1" "control_timestep=0.05"; do
+    step "ablation 2v2 $hct against shipped:1v1 ($S2V2)"
+    $TR stage=2v2 opponent=shipped:1v1 $hct $S2V2 run_dir=/tmp/cur/2v2_${hct#*=} 2>&1 | quiet >> "$J/curriculum.log"
+  done
+done
 }
 
 payoff() {  # $1: a folder of snapshots; none: random agents, whose matches all run to the time limit
@@ -193,6 +212,7 @@ case "$PLAN" in
   speed_profile) speed_profile ;;
   next) speed_profile; nstep 1; nstep 3; payoff /tmp/cur/n3/snapshots ;;
   repro) repro ;;
+  ablations) ablations ;;
   unroll) unroll ;;
   learn) profile; learn256; payoff /tmp/cur/r256/snapshots; learn64; profile_more ;;
   *) step "unknown plan $PLAN"; exit 2 ;;
