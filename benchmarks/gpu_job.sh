@@ -78,15 +78,17 @@ done
 }
 
 repro() {  # issues 4 and 6: the curriculum with three-step targets (the default since the seventh session)
+# STEPS_1V0, STEPS_1V1, STEPS_2V2 (environment variables, for a session with less device time): 3M, 9M, 10M
+STEPS_1V0=${STEPS_1V0:-3000000} STEPS_1V1=${STEPS_1V1:-9000000} STEPS_2V2=${STEPS_2V2:-10000000}
 CUR="python3 -m mjx_soccer.curriculum root=/tmp/cur eval_every=1000000 task_episodes=1000 payoff_episodes=500 max_finalists=4 slots=32768"
-step "curriculum 1v0 (1,024 matches, 64 x 4,096, 3M steps, n_step=3)"
-$CUR stages=1v0 total_steps=3000000 snapshot_every=40000 2>&1 | quiet >> "$J/curriculum.log"
-step "curriculum 1v1 (4,096 matches, 64 x 8,192, 9M steps, n_step=3)"
-S1V1="num_envs=4096 batch_size=8192 updates_per_iter=64 total_steps=9000000 snapshot_every=80000"  # also the ablation's
+step "curriculum 1v0 (1,024 matches, 64 x 4,096, $STEPS_1V0 steps, n_step=3)"
+$CUR stages=1v0 total_steps=$STEPS_1V0 snapshot_every=40000 2>&1 | quiet >> "$J/curriculum.log"
+step "curriculum 1v1 (4,096 matches, 64 x 8,192, $STEPS_1V1 steps, n_step=3)"
+S1V1="num_envs=4096 batch_size=8192 updates_per_iter=64 total_steps=$STEPS_1V1 snapshot_every=80000"  # also the ablation's
 $CUR stages=1v1 $S1V1 2>&1 | quiet >> "$J/curriculum.log"
-step "curriculum 2v2 (HCT 0.1 s, 4,096 matches, 32 x 8,192, 10M steps, n_step=3)"
+step "curriculum 2v2 (HCT 0.1 s, 4,096 matches, 32 x 8,192, $STEPS_2V2 steps, n_step=3)"
 $CUR stages=2v2 snapshot_every=80000 control_timestep=0.1 num_envs=4096 batch_size=8192 updates_per_iter=32 \
-  total_steps=10000000 2>&1 | quiet >> "$J/curriculum.log"
+  total_steps=$STEPS_2V2 2>&1 | quiet >> "$J/curriculum.log"
 unroll
 step "ablation: 1v1 without ES against the same selected 1v0 agent (otherwise as the curriculum's 1v1)"
 python3 -m mjx_soccer.train stage=1v1 opponent=/tmp/cur/1v0 es=false $S1V1 eval_every=1000000 run_dir=/tmp/cur/1v1_noes \
