@@ -35,6 +35,8 @@
 #               against unrolled (unroll_solver=true), 1v1 at 1,024 and 65,536 matches and 2v2
 #               at 65,536, and the 1v0 defaults' training chunk with each; last the ES ablation: the same 1v1 with es=false
 #               (issue 6; paper: ES about +20 %), which the device time may cut.
+#   levers_repro  the training chunk as built, with unroll_solver=true and with flat_optimizer=true
+#               (`levers`), then `repro` with those of them that ran more than 3 % faster
 #   ablations   issue 6's ablations against the shipped opponents, one run each at the repro's sizes:
 #               1v1 with ES, without ES; 2v2 with HCT (train at 0.1 s), without (0.05 s); 1v1 with
 #               the sparse reward (about 25 minutes of device time in all; the order puts each
@@ -77,11 +79,32 @@ for set in "" "--set unroll_solver=true"; do
 done
 }
 
+levers() {  # issues 2 and 3: the 1v0 defaults' training chunk as built, with the solver loop unrolled,
+  # and with Adam on one flat vector per network (each measured in the same call)
+step "train_profile chunk, 1v0 defaults: as built; unroll_solver=true; flat_optimizer=true"
+for set in "" "--set unroll_solver=true" "--set flat_optimizer=true"; do
+  python3 benchmarks/train_profile.py --parts chunk --json "$J/levers.jsonl" $set 2>&1 | quiet >> "$J/profile.log"
+done
+}
+
+faster_overrides() {  # the levers' overrides whose chunk ran more than 3 % faster than as built
+python3 - "$J/levers.jsonl" <<'PY'
+import json, sys
+try:
+    rows = [json.loads(l) for l in open(sys.argv[1])]
+except OSError:
+    rows = []
+base = [r for r in rows if not r["overrides"]]
+print(" ".join(o for r in rows if base and r["overrides"] and r["env_sps"] > 1.03 * base[0]["env_sps"]
+               for o in r["overrides"]))
+PY
+}
+
 repro() {  # issues 4 and 6: the curriculum with three-step targets (the default since the seventh session)
 # STEPS_1V0, STEPS_1V1, STEPS_2V2 (environment variables, for a session with less device time): 3M, 9M, 10M
 STEPS_1V0=${STEPS_1V0:-3000000} STEPS_1V1=${STEPS_1V1:-9000000} STEPS_2V2=${STEPS_2V2:-10000000}
-CUR="python3 -m mjx_soccer.curriculum root=/tmp/cur eval_every=1000000 task_episodes=1000 payoff_episodes=500 max_finalists=4 slots=32768"
-step "curriculum 1v0 (1,024 matches, 64 x 4,096, $STEPS_1V0 steps, n_step=3)"
+CUR="python3 -m mjx_soccer.curriculum root=/tmp/cur eval_every=1000000 task_episodes=1000 payoff_episodes=500 max_finalists=4 slots=32768 ${FAST:-}"
+step "curriculum 1v0 (1,024 matches, 64 x 4,096, $STEPS_1V0 steps, n_step=3, overrides '${FAST:-}')"
 $CUR stages=1v0 total_steps=$STEPS_1V0 snapshot_every=40000 2>&1 | quiet >> "$J/curriculum.log"
 step "curriculum 1v1 (4,096 matches, 64 x 8,192, $STEPS_1V1 steps, n_step=3)"
 S1V1="num_envs=4096 batch_size=8192 updates_per_iter=64 total_steps=$STEPS_1V1 snapshot_every=80000"  # also the ablation's
@@ -91,7 +114,7 @@ $CUR stages=2v2 snapshot_every=80000 control_timestep=0.1 num_envs=4096 batch_si
   total_steps=$STEPS_2V2 2>&1 | quiet >> "$J/curriculum.log"
 unroll
 step "ablation: 1v1 without ES against the same selected 1v0 agent (otherwise as the curriculum's 1v1)"
-python3 -m mjx_soccer.train stage=1v1 opponent=/tmp/cur/1v0 es=false $S1V1 eval_every=1000000 run_dir=/tmp/cur/1v1_noes \
+python3 -m mjx_soccer.train stage=1v1 opponent=/tmp/cur/1v0 es=false $S1V1 ${FAST:-} eval_every=1000000 run_dir=/tmp/cur/1v1_noes \
   2>&1 | quiet >> "$J/curriculum.log"
 }
 
@@ -214,6 +237,7 @@ case "$PLAN" in
   speed_profile) speed_profile ;;
   next) speed_profile; nstep 1; nstep 3; payoff /tmp/cur/n3/snapshots ;;
   repro) repro ;;
+  levers_repro) levers; FAST=$(faster_overrides); repro ;;
   ablations) ablations ;;
   unroll) unroll ;;
   learn) profile; learn256; payoff /tmp/cur/r256/snapshots; learn64; profile_more ;;

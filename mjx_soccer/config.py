@@ -86,6 +86,8 @@ class TrainConfig:
     exploration_noise: float = TD3Config.exploration_noise
     target_noise: float = TD3Config.target_noise
     noise_clip: float = TD3Config.noise_clip
+    flat_optimizer: bool = TD3Config.flat_optimizer
+    """Adam on one flat vector per network (optax.flatten): the same updates in fewer kernels."""
     head_sizes: tuple[int, ...] = (32, 64)
     trunk_sizes: tuple[int, ...] = (256, 256)
     es: bool = True
@@ -174,7 +176,8 @@ class TrainConfig:
     def td3_config(self) -> TD3Config:
         return TD3Config(actor_lr=self.actor_lr, critic_lr=self.critic_lr, gamma=self.gamma, tau=self.tau,
                          policy_delay=self.policy_delay, exploration_noise=self.exploration_noise,
-                         target_noise=self.target_noise, noise_clip=self.noise_clip)
+                         target_noise=self.target_noise, noise_clip=self.noise_clip,
+                         flat_optimizer=self.flat_optimizer)
 
     @property
     def num_iters(self) -> int:

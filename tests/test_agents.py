@@ -194,6 +194,30 @@ def test_critic_loss_falls_when_fitting_one_batch():
     assert losses[-1] < 0.5 * losses[0]
 
 
+def test_flat_optimizer_steps_as_the_per_array_one():
+    """flat_optimizer runs Adam on one vector per network: the same parameters after several
+    critic and actor updates, and its learning rates can still be set (with_learning_rates)."""
+    batch = _transitions(jax.random.PRNGKey(1), 32)
+    finals = []
+    for flat in (False, True):
+        agent = TD3(NetworkConfig(), TD3Config(policy_delay=1, flat_optimizer=flat))
+        state = TD3.with_learning_rates(agent.init(jax.random.PRNGKey(0)), 2e-3, 1e-3)
+        assert [float(x) for x in TD3.learning_rates(state)] == pytest.approx([2e-3, 1e-3])
+        update = jax.jit(agent.update)
+        for i in range(3):
+            state, _ = update(state, batch, jax.random.PRNGKey(10 + i))
+        finals.append(state)
+    tree, flat = finals
+    # Adam's moments: one flat vector each instead of one array per parameter array
+    assert len(jax.tree.leaves(flat.critic_opt)) < len(jax.tree.leaves(tree.critic_opt))
+    for name in ("actor", "critic", "target_actor", "target_critic"):
+        for a, b in zip(jax.tree.leaves(getattr(tree, name)), jax.tree.leaves(getattr(flat, name))):
+            np.testing.assert_allclose(np.asarray(a), np.asarray(b), rtol=1e-5, atol=1e-6)
+        moved = [not np.allclose(a, b) for a, b in zip(jax.tree.leaves(getattr(flat, name)),
+                                                       jax.tree.leaves(getattr(agent.init(jax.random.PRNGKey(0)), name)))]
+        assert any(moved), name
+
+
 def test_td3_config_rejects_bad_values():
     with pytest.raises(ValueError, match="policy_delay=0"):
         TD3Config(policy_delay=0)

@@ -28,6 +28,9 @@ class TD3Config:
     exploration_noise: float = 0.1
     target_noise: float = 0.1
     noise_clip: float = 0.5
+    flat_optimizer: bool = False
+    """Run Adam on one flat vector per network (optax.flatten) instead of on every parameter array:
+    the same arithmetic in fewer, larger kernels."""
 
     def __post_init__(self):
         if self.policy_delay < 1:
@@ -77,7 +80,9 @@ class TD3:
         self.actor_net, self.critic_net, self.first_critic = Actor(net), TwinCritic(net), Critic(net)
         # The learning rates live in the optimiser states (with_learning_rates sets them per seed).
         adam = optax.inject_hyperparams(optax.adam)
-        self.actor_tx, self.critic_tx = adam(learning_rate=cfg.actor_lr), adam(learning_rate=cfg.critic_lr)
+        wrap = optax.flatten if cfg.flat_optimizer else (lambda tx: tx)
+        self.actor_tx = wrap(adam(learning_rate=cfg.actor_lr))
+        self.critic_tx = wrap(adam(learning_rate=cfg.critic_lr))
 
     def init(self, key: jax.Array) -> TD3State:
         actor, critic = init_params(self.net, key)
