@@ -87,7 +87,9 @@ class TrainConfig:
     target_noise: float = TD3Config.target_noise
     noise_clip: float = TD3Config.noise_clip
     flat_optimizer: bool = TD3Config.flat_optimizer
-    """Adam on one flat vector per network (optax.flatten): the same updates in fewer kernels."""
+    """Adam on one flat vector per network (optax.flatten): the same updates in fewer kernels,
+    3.5 % more env steps/s at the 1v0 defaults on an H100 (benchmarks/RESULTS.md, eighth
+    session); false runs Adam per parameter array, as runs before it."""
     head_sizes: tuple[int, ...] = (32, 64)
     trunk_sizes: tuple[int, ...] = (256, 256)
     es: bool = True
@@ -289,8 +291,9 @@ def to_dict(cfg: TrainConfig) -> dict:
 
 # Settings that a saved config.json may predate, with the value the runs of that time had where
 # it is not today's default: a run directory from before n-step targets holds one-step buffers
-# (no truncated flags), so it must resume as n_step=1, or be refused for another n_step.
-PREDATED = {"n_step": 1}
+# (no truncated flags), so it must resume as n_step=1, or be refused for another n_step; one from
+# before flat_optimizer holds Adam's moments per parameter array.
+PREDATED = {"n_step": 1, "flat_optimizer": False}
 
 
 def from_dict(values: dict) -> TrainConfig:

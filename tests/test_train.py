@@ -97,15 +97,18 @@ def test_changed_settings_refuse_to_resume(smoke_run, capsys):
     assert "gamma" in capsys.readouterr().err
 
 
-def test_a_run_from_before_n_step_resumes_only_with_one_step_targets(smoke_run, tmp_path, capsys):
+@pytest.mark.parametrize("field", ["n_step", "flat_optimizer"])
+def test_a_run_from_before_a_setting_resumes_only_as_it_was_trained(field, smoke_run, tmp_path, capsys):
+    """A config.json written before n_step (one-step buffers, no truncated flags) or before
+    flat_optimizer (Adam's moments per array) reads as config.PREDATED, not as today's default."""
     run_dir, _ = smoke_run
     with open(os.path.join(run_dir, "config.json")) as f:
         old = json.load(f)
-    del old["n_step"]  # as written before the field existed (one-step buffers, no truncated flags)
+    del old[field]  # as written before the field existed
     old["run_dir"] = str(tmp_path)
     (tmp_path / "config.json").write_text(json.dumps(old))
     assert train.main(["stage=1v0", "preset=smoke", f"run_dir={tmp_path}"]) == 2
-    assert "other settings (n_step)" in capsys.readouterr().err
+    assert f"other settings ({field})" in capsys.readouterr().err
 
 
 def _final_params(run_dir):

@@ -28,9 +28,9 @@ class TD3Config:
     exploration_noise: float = 0.1
     target_noise: float = 0.1
     noise_clip: float = 0.5
-    flat_optimizer: bool = False
+    flat_optimizer: bool = True
     """Run Adam on one flat vector per network (optax.flatten) instead of on every parameter array:
-    the same arithmetic in fewer, larger kernels."""
+    the same arithmetic in fewer, larger kernels. False: one Adam state per parameter array."""
 
     def __post_init__(self):
         if self.policy_delay < 1:
