@@ -27,7 +27,7 @@
 #               on in both; the command-buffer flags where they were faster); the payoff benchmark
 #               on the n_step=3 run's pool. Its three calls (2026-12-13, H100) ran it all.
 #   repro       the curriculum at the three-step default, sized for one session's device time
-#               (about 25 minutes): 1v0 for 3M steps (99.6-99.8 % there, seventh session) with
+#               (about 25 minutes): 1v0, two seeds, for 3M steps (one seed: 65.8-99.8 %) with
 #               snapshots every 40k steps; its selection; 1v1 at 4,096 matches, 64 x 8,192, 9M
 #               steps; its selection; 2v2 with HCT at 4,096 matches, 32 x 8,192, 10M steps.
 #               Every stage's selected agent comes back in job.tgz (selected.msgpack), to ship.
@@ -35,8 +35,9 @@
 #               against unrolled (unroll_solver=true), 1v1 at 1,024 and 65,536 matches and 2v2
 #               at 65,536, and the 1v0 defaults' training chunk with each; last the ES ablation: the same 1v1 with es=false
 #               (issue 6; paper: ES about +20 %), which the device time may cut.
-#   levers_repro  the training chunk as built, with unroll_solver=true and with flat_optimizer=true
-#               (`levers`), then `repro` with those of them that ran more than 3 % faster
+#   levers_repro  the training chunk as built, with unroll_solver=true and with flat_optimizer=false
+#               (`levers`), then `repro` with those of them that ran more than 3 % faster. Its
+#               two calls (2026-12-14, H100) ran the levers, 1v0 (one seed then) and 0.8M of 1v1.
 #   ablations   issue 6's ablations against the shipped opponents, one run each at the repro's sizes:
 #               1v1 with ES, without ES; 2v2 with HCT (train at 0.1 s), without (0.05 s); 1v1 with
 #               the sparse reward (about 25 minutes of device time in all; the order puts each
@@ -80,9 +81,10 @@ done
 }
 
 levers() {  # issues 2 and 3: the 1v0 defaults' training chunk as built, with the solver loop unrolled,
-  # and with Adam on one flat vector per network (each measured in the same call)
-step "train_profile chunk, 1v0 defaults: as built; unroll_solver=true; flat_optimizer=true"
-for set in "" "--set unroll_solver=true" "--set flat_optimizer=true"; do
+  # and with Adam per parameter array (flat_optimizer=false: the default until the eighth
+  # session, which measured flat Adam 3.5 % faster); each measured in the same call
+step "train_profile chunk, 1v0 defaults: as built; unroll_solver=true; flat_optimizer=false"
+for set in "" "--set unroll_solver=true" "--set flat_optimizer=false"; do
   python3 benchmarks/train_profile.py --parts chunk --json "$J/levers.jsonl" $set 2>&1 | quiet >> "$J/profile.log"
 done
 }
@@ -101,11 +103,14 @@ PY
 }
 
 repro() {  # issues 4 and 6: the curriculum with three-step targets (the default since the seventh session)
-# STEPS_1V0, STEPS_1V1, STEPS_2V2 (environment variables, for a session with less device time): 3M, 9M, 10M
+# STEPS_1V0, STEPS_1V1, STEPS_2V2 (environment variables, for a session with less device time): 3M, 9M,
+# 10M; SEEDS_1V0: 1v0 seeds in one program (2: one seed at 3M gave 65.8 %, 99.6 % and 99.8 % in
+# three runs, and the selection takes the best snapshot of every seed)
 STEPS_1V0=${STEPS_1V0:-3000000} STEPS_1V1=${STEPS_1V1:-9000000} STEPS_2V2=${STEPS_2V2:-10000000}
+SEEDS_1V0=${SEEDS_1V0:-2}
 CUR="python3 -m mjx_soccer.curriculum root=/tmp/cur eval_every=1000000 task_episodes=1000 payoff_episodes=500 max_finalists=4 slots=32768 ${FAST:-}"
-step "curriculum 1v0 (1,024 matches, 64 x 4,096, $STEPS_1V0 steps, n_step=3, overrides '${FAST:-}')"
-$CUR stages=1v0 total_steps=$STEPS_1V0 snapshot_every=40000 2>&1 | quiet >> "$J/curriculum.log"
+step "curriculum 1v0 (1,024 matches, 64 x 4,096, $SEEDS_1V0 seeds, $STEPS_1V0 steps, n_step=3, overrides '${FAST:-}')"
+$CUR stages=1v0 num_seeds=$SEEDS_1V0 total_steps=$STEPS_1V0 snapshot_every=40000 2>&1 | quiet >> "$J/curriculum.log"
 step "curriculum 1v1 (4,096 matches, 64 x 8,192, $STEPS_1V1 steps, n_step=3)"
 S1V1="num_envs=4096 batch_size=8192 updates_per_iter=64 total_steps=$STEPS_1V1 snapshot_every=80000"  # also the ablation's
 $CUR stages=1v1 $S1V1 2>&1 | quiet >> "$J/curriculum.log"
