@@ -102,18 +102,32 @@ print(" ".join(o for r in rows if base and r["overrides"] and r["env_sps"] > 1.0
 PY
 }
 
+given() {  # $1 stage, $2 a policy file carried in the tree (a selection an earlier session brought
+  # back): it becomes that stage's selection in /tmp/cur and the stage is skipped; none: false
+[ -n "$2" ] || return 1
+[ -f "$2" ] || { step "$1: $2 does not exist"; exit 2; }
+mkdir -p "/tmp/cur/$1" && cp "$2" "/tmp/cur/$1/selected.msgpack"
+step "curriculum $1 skipped: its selection is $2"
+}
+
 repro() {  # issues 4 and 6: the curriculum with three-step targets (the default since the seventh session)
 # STEPS_1V0, STEPS_1V1, STEPS_2V2 (environment variables, for a session with less device time): 3M, 9M,
 # 10M; SEEDS_1V0: 1v0 seeds in one program (2: one seed at 3M gave 65.8 %, 99.6 % and 99.8 % in
-# three runs, and the selection takes the best snapshot of every seed)
+# three runs, and the selection takes the best snapshot of every seed); OPPONENT_1V0, OPPONENT_1V1: a
+# selection an earlier session brought back (a file in the tree), which skips that stage, so that
+# the curriculum can run over several sessions' device time
 STEPS_1V0=${STEPS_1V0:-3000000} STEPS_1V1=${STEPS_1V1:-9000000} STEPS_2V2=${STEPS_2V2:-10000000}
 SEEDS_1V0=${SEEDS_1V0:-2}
 CUR="python3 -m mjx_soccer.curriculum root=/tmp/cur eval_every=1000000 task_episodes=1000 payoff_episodes=500 max_finalists=4 slots=32768 ${FAST:-}"
-step "curriculum 1v0 (1,024 matches, 64 x 4,096, $SEEDS_1V0 seeds, $STEPS_1V0 steps, n_step=3, overrides '${FAST:-}')"
-$CUR stages=1v0 num_seeds=$SEEDS_1V0 total_steps=$STEPS_1V0 snapshot_every=40000 2>&1 | quiet >> "$J/curriculum.log"
-step "curriculum 1v1 (4,096 matches, 64 x 8,192, $STEPS_1V1 steps, n_step=3)"
 S1V1="num_envs=4096 batch_size=8192 updates_per_iter=64 total_steps=$STEPS_1V1 snapshot_every=80000"  # also the ablation's
-$CUR stages=1v1 $S1V1 2>&1 | quiet >> "$J/curriculum.log"
+if given 1v0 "${OPPONENT_1V0:-}"; then :; else
+  step "curriculum 1v0 (1,024 matches, 64 x 4,096, $SEEDS_1V0 seeds, $STEPS_1V0 steps, n_step=3, overrides '${FAST:-}')"
+  $CUR stages=1v0 num_seeds=$SEEDS_1V0 total_steps=$STEPS_1V0 snapshot_every=40000 2>&1 | quiet >> "$J/curriculum.log"
+fi
+if given 1v1 "${OPPONENT_1V1:-}"; then :; else
+  step "curriculum 1v1 (4,096 matches, 64 x 8,192, $STEPS_1V1 steps, n_step=3)"
+  $CUR stages=1v1 $S1V1 2>&1 | quiet >> "$J/curriculum.log"
+fi
 step "curriculum 2v2 (HCT 0.1 s, 4,096 matches, 32 x 8,192, $STEPS_2V2 steps, n_step=3)"
 $CUR stages=2v2 snapshot_every=80000 control_timestep=0.1 num_envs=4096 batch_size=8192 updates_per_iter=32 \
   total_steps=$STEPS_2V2 2>&1 | quiet >> "$J/curriculum.log"
