@@ -40,8 +40,10 @@
 #               two calls (2026-12-14, H100) ran the levers, 1v0 (one seed then) and 0.8M of 1v1.
 #   ablations   issue 6's ablations against the shipped opponents, one run each at the repro's sizes:
 #               1v1 with ES, without ES; 2v2 with HCT (train at 0.1 s), without (0.05 s); 1v1 with
-#               the sparse reward (about 25 minutes of device time in all; the order puts each
-#               pair's runs next to each other, so a cut loses the last comparison only)
+#               the sparse reward. About 33 minutes in all at 9M and 10M steps (1v1 about 5.5
+#               minutes a run, 2v2 about 8, from the third session's H200 rates), more than one
+#               session's device time: shorten with STEPS_1V1/STEPS_2V2. The order puts each
+#               pair's runs next to each other, so a cut loses the last comparison only.
 set -u
 PLAN=${1:-curriculum}
 J=/tmp/job
@@ -139,8 +141,9 @@ python3 -m mjx_soccer.train stage=1v1 opponent=/tmp/cur/1v0 es=false $S1V1 ${FAS
 
 ablations() {  # issue 6's ablations, each stage against the shipped opponents (a bare machine has no
   # earlier stage): 1v1 with and without ES; 2v2 with and without HCT; 1v1 with the sparse reward
-S1V1="num_envs=4096 batch_size=8192 updates_per_iter=64 total_steps=9000000 eval_every=1000000"
-S2V2="num_envs=4096 batch_size=8192 updates_per_iter=32 total_steps=10000000 eval_every=1000000"
+# STEPS_1V1, STEPS_2V2 as in repro (9M, 10M)
+S1V1="num_envs=4096 batch_size=8192 updates_per_iter=64 total_steps=${STEPS_1V1:-9000000} eval_every=1000000"
+S2V2="num_envs=4096 batch_size=8192 updates_per_iter=32 total_steps=${STEPS_2V2:-10000000} eval_every=1000000"
 TR="python3 -m mjx_soccer.train"
 for v in "es=true" "es=false" "reward=sparse"; do
   step "ablation 1v1 $v against shipped:1v0 ($S1V1)"
