@@ -122,11 +122,11 @@ STEPS_1V0=${STEPS_1V0:-3000000} STEPS_1V1=${STEPS_1V1:-9000000} STEPS_2V2=${STEP
 SEEDS_1V0=${SEEDS_1V0:-2}
 CUR="python3 -m mjx_soccer.curriculum root=/tmp/cur eval_every=1000000 task_episodes=1000 payoff_episodes=500 max_finalists=4 slots=32768 ${FAST:-}"
 S1V1="num_envs=4096 batch_size=8192 updates_per_iter=64 total_steps=$STEPS_1V1 snapshot_every=80000"  # also the ablation's
-if given 1v0 "${OPPONENT_1V0:-}"; then :; else
+if ! given 1v0 "${OPPONENT_1V0:-}"; then
   step "curriculum 1v0 (1,024 matches, 64 x 4,096, $SEEDS_1V0 seeds, $STEPS_1V0 steps, n_step=3, overrides '${FAST:-}')"
   $CUR stages=1v0 num_seeds=$SEEDS_1V0 total_steps=$STEPS_1V0 snapshot_every=40000 2>&1 | quiet >> "$J/curriculum.log"
 fi
-if given 1v1 "${OPPONENT_1V1:-}"; then :; else
+if ! given 1v1 "${OPPONENT_1V1:-}"; then
   step "curriculum 1v1 (4,096 matches, 64 x 8,192, $STEPS_1V1 steps, n_step=3)"
   $CUR stages=1v1 $S1V1 2>&1 | quiet >> "$J/curriculum.log"
 fi
@@ -139,20 +139,21 @@ python3 -m mjx_soccer.train stage=1v1 opponent=/tmp/cur/1v0 es=false $S1V1 ${FAS
   2>&1 | quiet >> "$J/curriculum.log"
 }
 
+ablate() {  # $1 stage, $2 the opponent, $3 the setting compared, $4 the stage's sizes
+step "ablation $1 $3 against $2 ($4)"
+python3 -m mjx_soccer.train stage=$1 opponent=$2 $3 $4 run_dir=/tmp/cur/$1_${3/=/_} 2>&1 | quiet >> "$J/curriculum.log"
+}
+
 ablations() {  # issue 6's ablations, each stage against the shipped opponents (a bare machine has no
   # earlier stage): 1v1 with and without ES; 2v2 with and without HCT; 1v1 with the sparse reward
 # STEPS_1V1, STEPS_2V2 as in repro (9M, 10M)
 S1V1="num_envs=4096 batch_size=8192 updates_per_iter=64 total_steps=${STEPS_1V1:-9000000} eval_every=1000000"
 S2V2="num_envs=4096 batch_size=8192 updates_per_iter=32 total_steps=${STEPS_2V2:-10000000} eval_every=1000000"
-TR="python3 -m mjx_soccer.train"
-for v in "es=true" "es=false" "reward=sparse"; do
-  step "ablation 1v1 $v against shipped:1v0 ($S1V1)"
-  $TR stage=1v1 opponent=shipped:1v0 $v $S1V1 run_dir=/tmp/cur/1v1_${v/=/_} 2>&1 | quiet >> "$J/curriculum.log"
-  [ "$v" = "es=false" ] && for hct in "control_timestep=0.1" "control_timestep=0.05"; do
-    step "ablation 2v2 $hct against shipped:1v1 ($S2V2)"
-    $TR stage=2v2 opponent=shipped:1v1 $hct $S2V2 run_dir=/tmp/cur/2v2_${hct#*=} 2>&1 | quiet >> "$J/curriculum.log"
-  done
-done
+ablate 1v1 shipped:1v0 es=true "$S1V1"
+ablate 1v1 shipped:1v0 es=false "$S1V1"
+ablate 2v2 shipped:1v1 control_timestep=0.1 "$S2V2"
+ablate 2v2 shipped:1v1 control_timestep=0.05 "$S2V2"
+ablate 1v1 shipped:1v0 reward=sparse "$S1V1"
 }
 
 payoff() {  # $1: a folder of snapshots; none: random agents, whose matches all run to the time limit

@@ -64,7 +64,8 @@ class EnvConfig:
     unroll_solver: bool = False
     """Run the solver's iterations as straight-line code instead of MJX's while loop, whose
     predicate a GPU evaluates on the host every iteration (mjx_soccer/env/physics.py). The same
-    iterations and the same physics (tests/test_env.py); its speed is to be measured on a GPU."""
+    iterations and the same physics (tests/test_env.py). On an H100 the 1v0 training chunk ran at
+    1.001x the while loop's speed (benchmarks/RESULTS.md, eighth session): no measurable gain."""
     cone: str = "elliptic"
     """Friction cone: 'elliptic' (dm_control's) or 'pyramidal' (fails the rolling-ball parity test)."""
     implicit_damping: bool = False

@@ -7,7 +7,9 @@ physics step pays a few round trips between host and GPU. `step(..., unroll_solv
 the same iterations as straight-line code: `opt.iterations` copies of MJX's own loop body, each
 applied only where MJX's loop condition still holds. So each match gets the iterations it would
 get from the while loop under vmap (which also runs every element until all are done and keeps
-the finished ones unchanged), and the GPU never waits for the host within a step.
+the finished ones unchanged), and the GPU never waits for the host within a step. Measured on an
+H100 (benchmarks/RESULTS.md, eighth session): the 1v0 training chunk ran at 1.001x the while
+loop's speed, so those round trips cost nothing measurable there; the option stays off.
 
 The unrolled path calls MJX's internals (mujoco.mjx._src, pinned by mujoco-mjx==3.17.0): its
 forward pass as `mujoco.mjx._src.forward.forward` composes it, with `solver.solve`'s body.
