@@ -7,7 +7,8 @@
 # start [PLAN]: runs benchmarks/gpu_job.sh PLAN detached (setsid: it outlives this call and runs until the
 # machine goes back), then watches it. watch: waits up to T seconds for that job, copying its
 # small files to $OUT/job.tgz every 30 s. Chain `watch` calls within the machine's idle limit (30 s) to
-# keep it, and with it the job.
+# keep it, and with it the job. Keep them short (T=240): a machine taken back for other work during
+# a call returns nothing of that call (ninth session: a 9-minute watch and the 1v1 selection lost).
 #
 # .gl/ (carry it for gpu_job.sh's render probe): glvnd's libEGL.so.1, libOpenGL.so.0 and
 # libGLdispatch.so.0 from this machine (cp -L /lib/x86_64-linux-gnu/{libEGL.so.1,libOpenGL.so.0,libGLdispatch.so.0} .gl/);
