@@ -1,17 +1,18 @@
 """python -m mjx_soccer.curriculum [root=runs/curriculum] [stages=1v0,1v1,2v2] [key=value ...]
 
 The paper's whole method without a person in the loop: train 1v0, select its best agent, train
-1v1 against it, select the best team of two 1v1 agents, train 2v2 against that team.
+1v1 against it, select the best team of two 1v1 agents, train 2v2 against that team, select the
+best 2v2 team.
 
     ROOT/1v0/   a training run (python -m mjx_soccer.train), then selection.json, selected.msgpack
     ROOT/1v1/   trained with opponent=ROOT/1v0, then its selection
-    ROOT/2v2/   trained with opponent=ROOT/1v1
+    ROOT/2v2/   trained with opponent=ROOT/1v1, then its selection (the team the curriculum ends with)
     ROOT/curriculum.json   the stages' summaries, updated as each one finishes
 
 Every key of the training command applies to all stages (`preset=smoke`, `num_seeds=5`,
 `es=false`, ...); `STAGE.key=value` applies to one stage only (`2v2.control_timestep=0.1` for the
 paper's HCT); the selection's keys (task_episodes, payoff_episodes, max_finalists, top_fraction,
-slots) apply to both selections. Running the command again resumes: finished stages and
+slots) apply to every selection. Running the command again resumes: finished stages and
 selections are kept, an interrupted stage resumes from its last checkpoint.
 """
 
@@ -92,16 +93,15 @@ def run(tokens: list[str], log=print) -> dict:
         entry = {"run_dir": cfg.resolved_run_dir, "env_steps": result["env_steps"]}
         if result["eval"] is not None:  # None when the stage had already finished
             entry |= {"eval": result["eval"], "train_wall_s": round(time.time() - t0, 1)}
-        if s != "2v2":
-            done = os.path.exists(os.path.join(cfg.resolved_run_dir, SELECTION_FILE)) and os.path.exists(
-                os.path.join(cfg.resolved_run_dir, SELECTED_FILE))
-            if done and summary.get(s, {}).get("selected"):
-                log(f"[select {s}] kept the earlier selection")
-                entry["selected"] = summary[s]["selected"]
-            else:
-                t1 = time.time()
-                entry["selected"] = select(cfg.resolved_run_dir, selection, log=log)["selected"]
-                entry["select_wall_s"] = round(time.time() - t1, 1)
+        done = os.path.exists(os.path.join(cfg.resolved_run_dir, SELECTION_FILE)) and os.path.exists(
+            os.path.join(cfg.resolved_run_dir, SELECTED_FILE))
+        if done and summary.get(s, {}).get("selected"):
+            log(f"[select {s}] kept the earlier selection")
+            entry["selected"] = summary[s]["selected"]
+        else:
+            t1 = time.time()
+            entry["selected"] = select(cfg.resolved_run_dir, selection, log=log)["selected"]
+            entry["select_wall_s"] = round(time.time() - t1, 1)
         summary[s] = {**summary.get(s, {}), **entry}
         write_json(summary_path, summary)
     return summary

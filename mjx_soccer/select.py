@@ -1,8 +1,9 @@
 """python -m mjx_soccer.select RUN_DIR [task_episodes=1000] [payoff_episodes=1000] [max_finalists=16] ...
 
-Selects a finished 1v0 or 1v1 run's best agent (or team) for the next stage, as the paper does
-(mjx_soccer.evaluation.selection): writes RUN_DIR/selection.json and RUN_DIR/selected.msgpack,
-which `opponent=RUN_DIR` then reads. Keys: the fields of SelectionConfig.
+Selects a finished 1v0 or 1v1 run's best agent (or team of two) for the next stage, as the
+paper does, or a 2v2 run's best team by the same rule (mjx_soccer.evaluation.selection): writes
+RUN_DIR/selection.json and RUN_DIR/selected.msgpack, which `opponent=RUN_DIR`, `evaluate` and
+`render` then read. Keys: the fields of SelectionConfig.
 """
 
 from __future__ import annotations

@@ -31,7 +31,12 @@ def test_curriculum_runs_every_stage_and_selection(curriculum_run):
     assert len(names0) == 1 and net0.n_opponents == 0 and meta0["stage"] == "1v0"
     _, net1, _, names1 = load_agents(os.path.join(root, "1v1", "selected.msgpack"))
     assert len(names1) == 2 and net1.n_opponents == 1
-    for stage, fmt in (("1v0", "1v1"), ("1v1", "2v2")):
+    # 2v2 selection: a team of the two learners of one seed at one snapshot, as they trained.
+    _, net2, meta2, names2 = load_agents(os.path.join(root, "2v2", "selected.msgpack"))
+    assert net2.n_opponents == 2 and net2.n_teammates == 1 and meta2["stage"] == "2v2"
+    team = summary["2v2"]["selected"]["name"]
+    assert "+" not in team and names2 == [f"{team}/learner0", f"{team}/learner1"]
+    for stage, fmt in (("1v0", "1v1"), ("1v1", "2v2"), ("2v2", "2v2")):
         with open(os.path.join(root, stage, "selection.json")) as f:
             rep = json.load(f)
         assert rep["format"] == fmt and len(rep["pool"]) == 2  # 2 snapshots in the last 20 %
@@ -126,7 +131,9 @@ def test_selection_on_a_synthetic_population_matches_a_hand_calculation():
     rates = np.arange(40) / 40
     s = selection.shortlist("1v1", rates, np.full(40, 10.0), np.ones(40), np.zeros(40, int), cfg)
     assert s["threshold"] == pytest.approx(0.95) and s["passed"] == [38, 39]
+    assert selection.shortlist("2v2", rates, np.full(40, 10.0), np.ones(40), np.zeros(40, int), cfg)["passed"] == [38, 39]
     assert selection.candidates("1v1", [3, 7]) == [(3, 3), (3, 7), (7, 7)]
+    assert selection.candidates("2v2", [3, 7]) == [(3,), (7,)]  # 2v2 units are teams already
     # No 1v0 agent at 100 %: the best rate goes on.
     s = selection.shortlist("1v0", [0.5, 0.9, 0.9], [3, 2, 1], [1, 1, 1], [0, 0, 1], cfg)
     assert s["passed"] == [1, 2] and "no agent reached 100 %" in s["rule"]
@@ -191,3 +198,18 @@ def test_shipped_agents_evaluate_without_training(tmp_path):
     assert evaluate.main(["shipped:1v1", "shipped:1v1@0", "episodes=2", "slots=8", f"out={out}"]) == 0
     rep = json.loads((out / "payoff.json").read_text())
     assert np.array(rep["payoff"]).shape == (2, 2) and rep["competitors"][0].startswith("shipped:1v1")
+
+
+@pytest.mark.slow
+def test_a_2v2_pool_pairs_the_learners_of_one_seed_and_snapshot(curriculum_run):
+    root, _, _ = curriculum_run
+    params, net, pool = selection.load_pool(os.path.join(root, "2v2"))
+    n_agents = jax.tree.leaves(params)[0].shape[0]
+    assert n_agents == 2 * len(pool.units) and pool.units == [(2 * u, 2 * u + 1) for u in range(len(pool.units))]
+    for u, (a, b) in enumerate(pool.units):
+        assert pool.agents[a] == f"{pool.names[u]}/learner0" and pool.agents[b] == f"{pool.names[u]}/learner1"
+    snap = sorted(os.listdir(os.path.join(root, "2v2", "snapshots")))[-1]
+    last, _, meta, _ = load_agents(os.path.join(root, "2v2", "snapshots", snap))
+    assert pool.names[-1] == f"seed0@{meta['env_steps']}"
+    for got, want in zip(jax.tree.leaves(selection.gather(params, [pool.units[-1]])), jax.tree.leaves(last)):
+        np.testing.assert_array_equal(np.asarray(got)[0], np.asarray(want))

@@ -1,17 +1,24 @@
 """Agent selection as the paper's Sec. III-H and IV-D: which agent of a stage becomes the next
-stage's frozen opponent.
+stage's frozen opponent, and which 2v2 team a curriculum ends with.
 
-1. The pool: every snapshot of the last 20 % of training, all seeds (run_dir/snapshots).
-2. Each pool agent plays its training task (1v0; or 1v1 against the run's frozen opponent) for
-   task_episodes matches: success rate, mean episode length, mean vel-to-ball.
-3. Filter by success: 100 % for a 1v0 pool; the top 5 % for a 1v1 pool (the paper: >= 82.5 %).
-   If no 1v0 agent reaches 100 %, the agents at the pool's best success rate go on (reported).
+1. The pool: every snapshot of the last 20 % of training, all seeds (run_dir/snapshots). Its
+   units are agents in a 1v0 or 1v1 run, and in a 2v2 run teams: the two learners of one seed
+   at one snapshot, who trained together.
+2. Each unit plays its training task (1v0; or 1v1 or 2v2 against the run's frozen opponents)
+   for task_episodes matches: success rate, mean episode length, mean vel-to-ball.
+3. Filter by success: 100 % for a 1v0 pool; the top 5 % for a 1v1 pool (the paper: >= 82.5 %)
+   and for a 2v2 pool. If no 1v0 agent reaches 100 %, the agents at the pool's best success
+   rate go on (reported).
 4. Per seed ("per trial"), the Pareto front of (shorter episodes, higher vel-to-ball).
-5. Candidates in the next stage's format: the front's agents themselves (1v1), or every
-   two-player team of them, a player paired with itself included (2v2: 11 agents, 66 teams).
+5. Candidates in the next stage's format: the front's 1v0 agents themselves (1v1), every
+   two-player team of the front's 1v1 agents, a player paired with itself included (2v2: 11
+   agents, 66 teams), or the front's 2v2 teams as they trained (2v2).
 6. The candidates play each other (every unordered pair, payoff_episodes matches), giving the
    antisymmetric payoff matrix of expected goal difference; Nash averaging rates them and the
    highest rating is selected.
+
+The paper selects after stages 1 and 2 only; the 2v2 selection applies its stage-2 rule to the
+third stage's teams, so that a curriculum ends with one team to ship, evaluate and render.
 
 `select(run_dir)` writes run_dir/selection.json (every number above) and run_dir/selected.msgpack
 (the selected agent, or team of two, as a policy file any stage's `opponent=` reads).
@@ -37,7 +44,7 @@ from mjx_soccer.evaluation.match import Matches
 from mjx_soccer.evaluation.nash import nash_averaging
 
 SELECTION_FILE = "selection.json"
-NEXT_FORMAT = {"1v0": (1, 1), "1v1": (2, 2)}  # the format a stage's agents are compared in
+NEXT_FORMAT = {"1v0": (1, 1), "1v1": (2, 2), "2v2": (2, 2)}  # the format a stage's units are compared in
 
 
 @dataclasses.dataclass(frozen=True, kw_only=True)
@@ -49,7 +56,7 @@ class SelectionConfig:
     max_finalists: int = 16
     """Pareto agents kept (highest success, then shortest episodes) before forming candidates."""
     top_fraction: float = 0.05
-    """A 1v1 pool keeps its top fraction by success rate (the paper's top 5 %)."""
+    """A 1v1 or 2v2 pool keeps its top fraction by success rate (the paper's top 5 %)."""
     slots: int = 16384
     """Parallel match slots per compiled evaluation call."""
     seed: int = 0
@@ -100,10 +107,11 @@ def shortlist(stage: str, success, length, vel_to_ball, seeds, cfg: SelectionCon
 
 
 def candidates(stage: str, finalists: list[int]) -> list[tuple[int, ...]]:
-    """The teams that compete: single agents (1v0 pools) or every pair with replacement (1v1)."""
-    if NEXT_FORMAT[stage][0] == 1:
-        return [(i,) for i in finalists]
-    return list(itertools.combinations_with_replacement(finalists, 2))
+    """The competitors, as tuples of pool units: each finalist alone (1v0 agents, 2v2 teams) or
+    every pair of 1v1 finalists with replacement (a team of two 1v1 agents)."""
+    if stage == "1v1":
+        return list(itertools.combinations_with_replacement(finalists, 2))
+    return [(i,) for i in finalists]
 
 
 def pick(payoff: np.ndarray) -> dict:
@@ -153,28 +161,41 @@ def payoff_matrix(matches: Matches, params, teams: list[tuple[int, ...]], key, e
     return payoff, {"pairs": pairs, **{k: v.tolist() for k, v in results.items()}}
 
 
+@dataclasses.dataclass(frozen=True)
+class Pool:
+    """A run's snapshots as selection units: units[u] holds the agent indices (into the stacked
+    parameters) of unit u, one agent (1v0, 1v1) or a seed's two learners (2v2)."""
+    names: list[str]  # per unit: seed{s}@{env_steps}
+    seeds: np.ndarray  # per unit
+    env_steps: np.ndarray  # per unit
+    units: list[tuple[int, ...]]
+    agents: list[str]  # per agent: the unit's name, then /learner{l} in a 2v2 pool
+
+
 def load_pool(run_dir: str):
-    """(params [N, ...], NetworkConfig, names, seeds, env_steps) of every snapshot in run_dir."""
+    """(params [agents, ...], NetworkConfig, Pool) of every snapshot in run_dir."""
     files = sorted(glob.glob(os.path.join(run_dir, "snapshots", "*.msgpack")))
     if not files:
         raise FileNotFoundError(f"run_dir={run_dir!r} has no snapshots/*.msgpack: train it to the end first")
-    parts, names, seeds, steps, net = [], [], [], [], None
+    parts, names, seeds, steps, units, agents, net = [], [], [], [], [], [], None
     for f in files:
         params, net, meta, agent_names = load_agents(f)
-        if meta["num_learners"] != 1:
-            raise ValueError(f"{f}: selection takes single-learner (1v0, 1v1) runs, not {meta['stage']}")
+        learners, at = int(meta["num_learners"]), int(meta["env_steps"])
         parts.append(params)
-        for name in agent_names:
-            seed = int(name.split("/")[0].removeprefix("seed"))
-            names.append(f"seed{seed}@{meta['env_steps']}")
+        for u in range(len(agent_names) // learners):
+            seed = int(agent_names[u * learners].split("/")[0].removeprefix("seed"))
+            names.append(f"seed{seed}@{at}")
             seeds.append(seed)
-            steps.append(int(meta["env_steps"]))
+            steps.append(at)
+            first = len(agents) + u * learners
+            units.append(tuple(range(first, first + learners)))
+        agents += [f"{n.split('/')[0]}@{at}" + (f"/{n.split('/')[1]}" if learners > 1 else "") for n in agent_names]
     params = jax.tree.map(lambda *xs: jnp.concatenate(xs), *parts)
-    return params, net, names, np.asarray(seeds), np.asarray(steps)
+    return params, net, Pool(names, np.asarray(seeds), np.asarray(steps), units, agents)
 
 
 def select(run_dir: str, cfg: SelectionConfig = SelectionConfig(), log=print) -> dict:
-    """Runs the whole selection for a 1v0 or 1v1 run directory and writes its report and pick."""
+    """Runs the whole selection for a 1v0, 1v1 or 2v2 run directory and writes its report and pick."""
     from mjx_soccer.config import from_dict
 
     t0 = time.time()
@@ -182,8 +203,9 @@ def select(run_dir: str, cfg: SelectionConfig = SelectionConfig(), log=print) ->
         train_cfg = from_dict(json.load(f))
     stage = train_cfg.stage
     if stage not in NEXT_FORMAT:
-        raise ValueError(f"stage={stage!r} runs are not selected from: selection takes 1v0 and 1v1 runs")
-    params, net, names, seeds, steps = load_pool(run_dir)
+        raise ValueError(f"stage={stage!r} runs are not selected from: selection takes 1v0, 1v1 and 2v2 runs")
+    params, net, pool = load_pool(run_dir)
+    names, seeds = pool.names, pool.seeds
     key = jax.random.PRNGKey(cfg.seed)
     env_cfg = train_cfg.env_config(control_timestep=train_cfg.eval_control_timestep)
 
@@ -191,16 +213,17 @@ def select(run_dir: str, cfg: SelectionConfig = SelectionConfig(), log=print) ->
     from mjx_soccer.train import load_opponents
     opponent, opponent_net, opponent_names = load_opponents(train_cfg)
     n = len(names)
-    log(f"[select {stage}] {n} pool agents x {cfg.task_episodes} task matches")
+    log(f"[select {stage}] {n} pool {'teams' if stage == '2v2' else 'agents'} x {cfg.task_episodes} task matches")
     task = Matches(env_cfg, net, opponent_net, slots=cfg.slots)
-    home = jax.tree.map(lambda x: x[:, None], params)
+    home = gather(params, pool.units)
     away = None if opponent is None else jax.tree.map(lambda x: jnp.broadcast_to(x, (n,) + x.shape), opponent)
     r = jax.device_get(task(home, away, jax.random.fold_in(key, 0), cfg.task_episodes))
     success, length, vtb = (np.asarray(r[k]) for k in ("success/home", "episode_length", "vel_to_ball/home"))
 
     # 3-5. Filter, Pareto front per seed, candidates.
     short = shortlist(stage, success, length, vtb, seeds, cfg)
-    teams = candidates(stage, short["finalists"])
+    competitors = candidates(stage, short["finalists"])
+    teams = [sum((pool.units[u] for u in c), ()) for c in competitors]  # agent indices
     log(f"[select {stage}] {len(short['passed'])} pass ({short['rule']}), {len(short['pareto'])} on the Pareto "
         f"fronts, {len(short['finalists'])} finalists -> {len(teams)} candidates")
 
@@ -211,31 +234,32 @@ def select(run_dir: str, cfg: SelectionConfig = SelectionConfig(), log=print) ->
                                      jax.random.fold_in(key, 1), cfg.payoff_episodes)
     chosen = pick(payoff)
     team = teams[chosen["index"]]
-    team_names = [names[i] for i in team]
-    label = lambda t: "+".join(names[i] for i in t)  # noqa: E731
+    team_names = [pool.agents[i] for i in team]
+    label = lambda c: "+".join(names[u] for u in c)  # noqa: E731
 
     save_agents(os.path.join(run_dir, SELECTED_FILE), gather(params, list(team)), net, team_names,
                 {"stage": stage, "selected_from": os.path.abspath(run_dir), "control_timestep": env_cfg.control_timestep})
     report = {
         "stage": stage, "format": f"{home_n}v{away_n}", "run_dir": os.path.abspath(run_dir),
         "opponent": train_cfg.opponent, "opponent_names": opponent_names, "config": dataclasses.asdict(cfg),
-        "pool": [{"name": names[i], "seed": int(seeds[i]), "env_steps": int(steps[i]),
+        "pool": [{"name": names[i], "seed": int(seeds[i]), "env_steps": int(pool.env_steps[i]),
                   "success_rate": float(success[i]), "episode_length": float(length[i]),
                   "vel_to_ball": float(vtb[i])} for i in range(n)],
         "filter": {"rule": short["rule"], "threshold": short["threshold"],
                    "passed": [names[i] for i in short["passed"]]},
         "pareto": [names[i] for i in short["pareto"]],
         "finalists": [names[i] for i in short["finalists"]],
-        "candidates": [label(t) for t in teams],
+        "candidates": [label(c) for c in competitors],
         "payoff": payoff.tolist(), "ratings": chosen["ratings"], "mixture": chosen["mixture"],
         "pairings": pairings,
-        "selected": {"name": label(team), "members": team_names, "rating": chosen["ratings"][chosen["index"]],
+        "selected": {"name": label(competitors[chosen["index"]]), "members": team_names,
+                     "rating": chosen["ratings"][chosen["index"]],
                      "file": SELECTED_FILE},
         "wall_s": round(time.time() - t0, 1),
     }
     from mjx_soccer.checkpoint import write_json
     write_json(os.path.join(run_dir, SELECTION_FILE), _finite(report))
-    log(f"[select {stage}] selected {label(team)} (Nash rating {report['selected']['rating']:.3f}) "
+    log(f"[select {stage}] selected {report['selected']['name']} (Nash rating {report['selected']['rating']:.3f}) "
         f"in {report['wall_s']:.0f} s -> {os.path.join(run_dir, SELECTED_FILE)}")
     return report
 
