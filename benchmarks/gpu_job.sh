@@ -29,8 +29,10 @@
 #   repro       the curriculum at the three-step default, sized for one session's device time
 #               (about 25 minutes): 1v0, two seeds, for 3M steps (one seed: 65.8-99.8 %) with
 #               snapshots every 40k steps; its selection; 1v1 at 4,096 matches, 64 x 8,192, 9M
-#               steps; its selection; 2v2 with HCT at 4,096 matches, 32 x 8,192, 10M steps.
-#               Every stage's selected agent comes back in job.tgz (selected.msgpack), to ship.
+#               steps; its selection; 2v2 with HCT at 4,096 matches, 32 x 8,192, 10M steps; its
+#               selection. Every stage's selected agent comes back in job.tgz (selected.msgpack), to ship.
+#               Its first call (2026-12-14, H100, OPPONENT_1V0=the shipped agent) ran 1v1; the
+#               machine was taken back during 1v1's selection.
 #               Then `unroll`: env_sps with MJX's solver loop as a while loop (the default)
 #               against unrolled (unroll_solver=true), 1v1 at 1,024 and 65,536 matches and 2v2
 #               at 65,536, and the 1v0 defaults' training chunk with each; last the ES ablation: the same 1v1 with es=false
@@ -44,6 +46,12 @@
 #               minutes a run, 2v2 about 8, from the third session's H200 rates), more than one
 #               session's device time: shorten with STEPS_1V1/STEPS_2V2. The order puts each
 #               pair's runs next to each other, so a cut loses the last comparison only.
+#   targets     issue 4's two training targets, each stage in its 10 minutes against the shipped
+#               opponents: 2v2 with HCT against shipped:1v1 (10M steps, about 9.5 minutes at the
+#               third session's 28,400 env steps/s with compilation and five evaluations) and its
+#               selection (the 2v2 team to ship, issue 6); then 1v1 against shipped:1v0 for 16M
+#               steps (about 8.5 minutes at the ninth session's 47,000 env steps/s; 9M reached
+#               75 %, still rising) and its selection. About 24 minutes of device time in all.
 set -u
 PLAN=${1:-curriculum}
 J=/tmp/job
@@ -156,6 +164,20 @@ ablate 2v2 shipped:1v1 control_timestep=0.05 "$S2V2"
 ablate 1v1 shipped:1v0 reward=sparse "$S1V1"
 }
 
+targets() {
+local s2=${STEPS_2V2:-10000000} s1=${STEPS_1V1:-16000000}
+local sel="task_episodes=1000 payoff_episodes=500 max_finalists=4 slots=32768"
+local tr="python3 -m mjx_soccer.train eval_every=2000000 snapshot_every=80000 num_envs=4096 batch_size=8192"
+step "2v2 with HCT 0.1 s against shipped:1v1 (4,096 matches, 32 x 8,192, $s2 steps), then its selection"
+$tr stage=2v2 opponent=shipped:1v1 control_timestep=0.1 updates_per_iter=32 total_steps=$s2 \
+  run_dir=/tmp/cur/2v2 ${FAST:-} 2>&1 | quiet >> "$J/curriculum.log"
+python3 -m mjx_soccer.select /tmp/cur/2v2 $sel 2>&1 | quiet >> "$J/curriculum.log"
+step "1v1 against shipped:1v0 (4,096 matches, 64 x 8,192, $s1 steps), then its selection"
+$tr stage=1v1 opponent=shipped:1v0 updates_per_iter=64 total_steps=$s1 run_dir=/tmp/cur/1v1 ${FAST:-} \
+  2>&1 | quiet >> "$J/curriculum.log"
+python3 -m mjx_soccer.select /tmp/cur/1v1 $sel 2>&1 | quiet >> "$J/curriculum.log"
+}
+
 payoff() {  # $1: a folder of snapshots; none: random agents, whose matches all run to the time limit
 step "payoff benchmark: 16 agents of ${1:-random weights}, 1,000 episodes per pairing"
 python3 benchmarks/payoff_sps.py ${1:+--pool "$1"} --agents 16 --episodes 1000 --slots 32768 2>&1 | quiet >> "$J/payoff_sps.log"
@@ -262,6 +284,7 @@ case "$PLAN" in
   repro) repro ;;
   levers_repro) levers; FAST=$(faster_overrides); repro ;;
   ablations) ablations ;;
+  targets) targets ;;
   unroll) unroll ;;
   learn) profile; learn256; payoff /tmp/cur/r256/snapshots; learn64; profile_more ;;
   *) step "unknown plan $PLAN"; exit 2 ;;
