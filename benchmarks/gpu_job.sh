@@ -52,6 +52,10 @@
 #               selection (the 2v2 team to ship, issue 6); then 1v1 against shipped:1v0 for 16M
 #               steps (about 8.5 minutes at the ninth session's 47,000 env steps/s; 9M reached
 #               75 %, still rising) and its selection. About 24 minutes of device time in all.
+#   batch1v1    issue 3's 1v1 throughput target (>= 100k env steps/s): the 1v1 training chunk at
+#               4,096 matches and the same reuse (128 samples per env step) in fewer, larger
+#               updates: 64 x 8,192 (the runs' setting, 47,000 env steps/s), 32 x 16,384, 16 x
+#               32,768. About 4 minutes.
 set -u
 PLAN=${1:-curriculum}
 J=/tmp/job
@@ -178,6 +182,15 @@ $tr stage=1v1 opponent=shipped:1v0 updates_per_iter=64 total_steps=$s1 run_dir=/
 python3 -m mjx_soccer.select /tmp/cur/1v1 $sel 2>&1 | quiet >> "$J/curriculum.log"
 }
 
+batch1v1() {
+step "train_profile chunk, 1v1 at 4,096 matches, reuse 128: 64 x 8,192, 32 x 16,384, 16 x 32,768"
+for bu in "8192 64" "16384 32" "32768 16"; do
+  set -- $bu
+  python3 benchmarks/train_profile.py --stage 1v1 --num-envs 4096 --batch-size $1 --updates $2 --iters 5 \
+    --parts chunk --json "$J/batch1v1.jsonl" 2>&1 | quiet >> "$J/profile.log"
+done
+}
+
 payoff() {  # $1: a folder of snapshots; none: random agents, whose matches all run to the time limit
 step "payoff benchmark: 16 agents of ${1:-random weights}, 1,000 episodes per pairing"
 python3 benchmarks/payoff_sps.py ${1:+--pool "$1"} --agents 16 --episodes 1000 --slots 32768 2>&1 | quiet >> "$J/payoff_sps.log"
@@ -285,6 +298,7 @@ case "$PLAN" in
   levers_repro) levers; FAST=$(faster_overrides); repro ;;
   ablations) ablations ;;
   targets) targets ;;
+  batch1v1) batch1v1 ;;
   unroll) unroll ;;
   learn) profile; learn256; payoff /tmp/cur/r256/snapshots; learn64; profile_more ;;
   *) step "unknown plan $PLAN"; exit 2 ;;
