@@ -160,6 +160,11 @@ def test_evaluate_writes_payoffs_ratings_and_metrics(curriculum_run, tmp_path):
     assert evaluate.main([team, one, "format=2v2", "episodes=2", "slots=8", f"out={out}2"]) == 0
     rep = json.loads((tmp_path / "eval2" / "payoff.json").read_text())
     assert len(rep["competitors"]) == 2 and rep["competitors"][1].endswith("x2")
+    # The selected 2v2 team (the curriculum's end) against the 2v2 run's final learners.
+    final2 = os.path.join(root, "2v2", "final_policy.msgpack")
+    assert evaluate.main([os.path.join(root, "2v2"), final2, "format=2v2", "episodes=2", "slots=8", f"out={out}3"]) == 0
+    rep = json.loads((tmp_path / "eval3" / "payoff.json").read_text())
+    assert len(rep["competitors"]) == 2 and np.array(rep["payoff"]).shape == (2, 2)
 
 
 @pytest.mark.parametrize("main, args, needle", [
