@@ -93,7 +93,7 @@ def test_plots_from_a_curriculum(curriculum_run, tmp_path):
     names = sorted(os.path.relpath(p, tmp_path) for p in written)
     assert names == sorted(["1v0/training.png", "1v0/behaviour.png", "1v0/pareto.png", "1v0/payoff.png",
                             "1v1/training.png", "1v1/behaviour.png", "1v1/pareto.png", "1v1/payoff.png",
-                            "2v2/training.png", "2v2/behaviour.png"])
+                            "2v2/training.png", "2v2/behaviour.png", "2v2/pareto.png", "2v2/payoff.png"])
     from PIL import Image
     for p in written:
         with Image.open(p) as im:
