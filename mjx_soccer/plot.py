@@ -115,7 +115,10 @@ def behaviour_figure(rows, path: str, title: str, cfg: PlotConfig) -> str:
 def pareto_figure(report: dict, path: str, cfg: PlotConfig) -> str:
     plt = _plt()
     pool = report["pool"]
-    front, selected = set(report["pareto"]), set(report["selected"]["members"])
+    # The pool's entries are units (agents; 2v2: teams); a report from before "units" named
+    # only members, which were the units of its 1v0 and 1v1 pools.
+    front = set(report["pareto"])
+    selected = set(report["selected"].get("units", report["selected"]["members"]))
     fig, ax = plt.subplots(figsize=(6, 4.5))
     seeds = sorted({p["seed"] for p in pool})
     cmap = plt.get_cmap("tab10")

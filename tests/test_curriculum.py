@@ -36,6 +36,8 @@ def test_curriculum_runs_every_stage_and_selection(curriculum_run):
     assert net2.n_opponents == 2 and net2.n_teammates == 1 and meta2["stage"] == "2v2"
     team = summary["2v2"]["selected"]["name"]
     assert "+" not in team and names2 == [f"{team}/learner0", f"{team}/learner1"]
+    assert summary["2v2"]["selected"]["units"] == [team]  # the pool entry plot.py marks
+    assert summary["1v1"]["selected"]["units"] == summary["1v1"]["selected"]["name"].split("+")
     for stage, fmt in (("1v0", "1v1"), ("1v1", "2v2"), ("2v2", "2v2")):
         with open(os.path.join(root, stage, "selection.json")) as f:
             rep = json.load(f)
@@ -218,3 +220,26 @@ def test_a_2v2_pool_pairs_the_learners_of_one_seed_and_snapshot(curriculum_run):
     assert pool.names[-1] == f"seed0@{meta['env_steps']}"
     for got, want in zip(jax.tree.leaves(selection.gather(params, [pool.units[-1]])), jax.tree.leaves(last)):
         np.testing.assert_array_equal(np.asarray(got)[0], np.asarray(want))
+
+
+def test_a_2v2_pool_of_two_seeds_keeps_each_seed_s_learners_together(tmp_path):
+    """Snapshot files as training writes them ([seed, learner] axes), each leaf encoding where it
+    came from (100 * file + 10 * seed + learner): every unit is learner 0 and 1 of one seed."""
+    from mjx_soccer.agents.networks import NetworkConfig
+    from mjx_soccer.agents.policy import RUN_AXES, net_meta
+    from mjx_soccer.checkpoint import save_params
+
+    os.makedirs(tmp_path / "snapshots")
+    steps = (720, 800)
+    for f, at in enumerate(steps):
+        tag = 100 * f + 10 * np.arange(2)[:, None] + np.arange(2)[None, :]  # [seed, learner]
+        params = {"w": np.broadcast_to(tag[..., None], (2, 2, 3)).astype(np.float32), "b": tag.astype(np.float32)}
+        meta = {"stage": "2v2", "env_steps": at, "num_seeds": 2, "num_learners": 2, "axes": list(RUN_AXES),
+                **net_meta(NetworkConfig(n_opponents=2, n_teammates=1))}
+        save_params(str(tmp_path / "snapshots" / f"{at:012d}.msgpack"), params, meta)
+    params, _, pool = selection.load_pool(str(tmp_path))
+    assert pool.names == ["seed0@720", "seed1@720", "seed0@800", "seed1@800"]
+    assert pool.seeds.tolist() == [0, 1, 0, 1] and pool.env_steps.tolist() == [720, 720, 800, 800]
+    teams = np.asarray(selection.gather(params, pool.units)["b"])  # [unit, member]
+    np.testing.assert_array_equal(teams, [[0, 1], [10, 11], [100, 101], [110, 111]])
+    assert pool.agents[2:4] == ["seed1@720/learner0", "seed1@720/learner1"]

@@ -253,6 +253,7 @@ def select(run_dir: str, cfg: SelectionConfig = SelectionConfig(), log=print) ->
         "payoff": payoff.tolist(), "ratings": chosen["ratings"], "mixture": chosen["mixture"],
         "pairings": pairings,
         "selected": {"name": label(competitors[chosen["index"]]), "members": team_names,
+                     "units": [names[u] for u in competitors[chosen["index"]]],
                      "rating": chosen["ratings"][chosen["index"]],
                      "file": SELECTED_FILE},
         "wall_s": round(time.time() - t0, 1),
