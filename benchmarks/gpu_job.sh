@@ -63,6 +63,7 @@ cd "$J/repo" || exit 1
 export PYTHONPATH=/tmp/site:$PWD PYTHONUNBUFFERED=1
 step() { echo "[$(date +%T)] $*" >> "$J/steps.log"; }
 quiet() { grep -v -e "Failed to import warp" -e "Failed to import mujoco_warp" -e "^$" ; }  # MJX's notes on MuJoCo Warp
+SEL="task_episodes=1000 payoff_episodes=500 max_finalists=4 slots=32768"  # every plan's selections
 
 throughput() {
 step "train_sps 1v0 defaults; 1v1 4096 x 8192 x 32"
@@ -71,7 +72,7 @@ python3 benchmarks/train_sps.py --stages 1v1 --num-envs 4096 --batch-size 8192 -
 }
 
 curriculum() {
-CUR="python3 -m mjx_soccer.curriculum root=/tmp/cur snapshot_every=80000 eval_every=1000000 task_episodes=1000 payoff_episodes=500 max_finalists=4 slots=32768"
+CUR="python3 -m mjx_soccer.curriculum root=/tmp/cur snapshot_every=80000 eval_every=1000000 $SEL"
 step "curriculum 1v0 (defaults: 1,024 matches, 64 x 4,096, 8M steps)"
 $CUR stages=1v0 2>&1 | quiet >> "$J/curriculum.log"
 step "curriculum 1v1 (4,096 matches, 64 x 8,192, 9M steps)"
@@ -132,7 +133,7 @@ repro() {  # issues 4 and 6: the curriculum with three-step targets (the default
 # the curriculum can run over several sessions' device time
 STEPS_1V0=${STEPS_1V0:-3000000} STEPS_1V1=${STEPS_1V1:-9000000} STEPS_2V2=${STEPS_2V2:-10000000}
 SEEDS_1V0=${SEEDS_1V0:-2}
-CUR="python3 -m mjx_soccer.curriculum root=/tmp/cur eval_every=1000000 task_episodes=1000 payoff_episodes=500 max_finalists=4 slots=32768 ${FAST:-}"
+CUR="python3 -m mjx_soccer.curriculum root=/tmp/cur eval_every=1000000 $SEL ${FAST:-}"
 S1V1="num_envs=4096 batch_size=8192 updates_per_iter=64 total_steps=$STEPS_1V1 snapshot_every=80000"  # also the ablation's
 if ! given 1v0 "${OPPONENT_1V0:-}"; then
   step "curriculum 1v0 (1,024 matches, 64 x 4,096, $SEEDS_1V0 seeds, $STEPS_1V0 steps, n_step=3, overrides '${FAST:-}')"
@@ -170,16 +171,15 @@ ablate 1v1 shipped:1v0 reward=sparse "$S1V1"
 
 targets() {
 local s2=${STEPS_2V2:-10000000} s1=${STEPS_1V1:-16000000}
-local sel="task_episodes=1000 payoff_episodes=500 max_finalists=4 slots=32768"
 local tr="python3 -m mjx_soccer.train eval_every=2000000 snapshot_every=80000 num_envs=4096 batch_size=8192"
 step "2v2 with HCT 0.1 s against shipped:1v1 (4,096 matches, 32 x 8,192, $s2 steps), then its selection"
 $tr stage=2v2 opponent=shipped:1v1 control_timestep=0.1 updates_per_iter=32 total_steps=$s2 \
   run_dir=/tmp/cur/2v2 ${FAST:-} 2>&1 | quiet >> "$J/curriculum.log"
-python3 -m mjx_soccer.select /tmp/cur/2v2 $sel 2>&1 | quiet >> "$J/curriculum.log"
+python3 -m mjx_soccer.select /tmp/cur/2v2 $SEL 2>&1 | quiet >> "$J/curriculum.log"
 step "1v1 against shipped:1v0 (4,096 matches, 64 x 8,192, $s1 steps), then its selection"
 $tr stage=1v1 opponent=shipped:1v0 updates_per_iter=64 total_steps=$s1 run_dir=/tmp/cur/1v1 ${FAST:-} \
   2>&1 | quiet >> "$J/curriculum.log"
-python3 -m mjx_soccer.select /tmp/cur/1v1 $sel 2>&1 | quiet >> "$J/curriculum.log"
+python3 -m mjx_soccer.select /tmp/cur/1v1 $SEL 2>&1 | quiet >> "$J/curriculum.log"
 }
 
 batch1v1() {

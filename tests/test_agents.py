@@ -208,13 +208,14 @@ def test_flat_optimizer_steps_as_the_per_array_one():
             state, _ = update(state, batch, jax.random.PRNGKey(10 + i))
         finals.append(state)
     tree, flat = finals
+    init = agent.init(jax.random.PRNGKey(0))
     # Adam's moments: one flat vector each instead of one array per parameter array
     assert len(jax.tree.leaves(flat.critic_opt)) < len(jax.tree.leaves(tree.critic_opt))
     for name in ("actor", "critic", "target_actor", "target_critic"):
         for a, b in zip(jax.tree.leaves(getattr(tree, name)), jax.tree.leaves(getattr(flat, name))):
             np.testing.assert_allclose(np.asarray(a), np.asarray(b), rtol=1e-5, atol=1e-6)
         moved = [not np.allclose(a, b) for a, b in zip(jax.tree.leaves(getattr(flat, name)),
-                                                       jax.tree.leaves(getattr(agent.init(jax.random.PRNGKey(0)), name)))]
+                                                       jax.tree.leaves(getattr(init, name)))]
         assert any(moved), name
 
 

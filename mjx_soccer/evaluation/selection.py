@@ -235,7 +235,7 @@ def select(run_dir: str, cfg: SelectionConfig = SelectionConfig(), log=print) ->
     chosen = pick(payoff)
     team = teams[chosen["index"]]
     team_names = [pool.agents[i] for i in team]
-    label = lambda c: "+".join(names[u] for u in c)  # noqa: E731
+    picked = [names[u] for u in competitors[chosen["index"]]]  # the selected units
 
     save_agents(os.path.join(run_dir, SELECTED_FILE), gather(params, list(team)), net, team_names,
                 {"stage": stage, "selected_from": os.path.abspath(run_dir), "control_timestep": env_cfg.control_timestep})
@@ -249,11 +249,10 @@ def select(run_dir: str, cfg: SelectionConfig = SelectionConfig(), log=print) ->
                    "passed": [names[i] for i in short["passed"]]},
         "pareto": [names[i] for i in short["pareto"]],
         "finalists": [names[i] for i in short["finalists"]],
-        "candidates": [label(c) for c in competitors],
+        "candidates": ["+".join(names[u] for u in c) for c in competitors],
         "payoff": payoff.tolist(), "ratings": chosen["ratings"], "mixture": chosen["mixture"],
         "pairings": pairings,
-        "selected": {"name": label(competitors[chosen["index"]]), "members": team_names,
-                     "units": [names[u] for u in competitors[chosen["index"]]],
+        "selected": {"name": "+".join(picked), "members": team_names, "units": picked,
                      "rating": chosen["ratings"][chosen["index"]],
                      "file": SELECTED_FILE},
         "wall_s": round(time.time() - t0, 1),
