@@ -2,7 +2,7 @@
 # The lab notebook's long device jobs, run detached by `gpu_session.sh start PLAN` so that they
 # outlive one device call (each at most 10 minutes). Everything lands in /tmp/job and /tmp/cur;
 # `gpu_session.sh watch` returns the small files as $OUT/job.tgz. benchmarks/RESULTS.md says why
-# each plan has the sizes it has.
+# each plan has the sizes it has. `gpu_job.sh PLAN [PLAN ...]` runs the plans in turn.
 #   curriculum  training throughput, then the curriculum stage by stage (1v0 and its selection;
 #               1v1; 2v2 with HCT), then the payoff benchmark on the 1v0 pool (run 2026-12-13
 #               on an H200, with a render step since dropped: the device image has no libEGL)
@@ -52,12 +52,12 @@
 #               selection (the 2v2 team to ship, issue 6); then 1v1 against shipped:1v0 for 16M
 #               steps (about 8.5 minutes at the ninth session's 47,000 env steps/s; 9M reached
 #               75 %, still rising) and its selection. About 24 minutes of device time in all.
+#               Its halves run alone as target2v2 and target1v1.
 #   batch1v1    issue 3's 1v1 throughput target (>= 100k env steps/s): the 1v1 training chunk at
 #               4,096 matches and the same reuse (128 samples per env step) in fewer, larger
 #               updates: 64 x 8,192 (the runs' setting, 47,000 env steps/s), 32 x 16,384, 16 x
 #               32,768. About 4 minutes.
 set -u
-PLAN=${1:-curriculum}
 J=/tmp/job
 cd "$J/repo" || exit 1
 export PYTHONPATH=/tmp/site:$PWD PYTHONUNBUFFERED=1
@@ -169,18 +169,22 @@ ablate 2v2 shipped:1v1 control_timestep=0.05 "$S2V2"
 ablate 1v1 shipped:1v0 reward=sparse "$S1V1"
 }
 
-targets() {
-local s2=${STEPS_2V2:-10000000} s1=${STEPS_1V1:-16000000}
-local tr="python3 -m mjx_soccer.train eval_every=2000000 snapshot_every=80000 num_envs=4096 batch_size=8192"
+target2v2() {
+local s2=${STEPS_2V2:-10000000}
 step "2v2 with HCT 0.1 s against shipped:1v1 (4,096 matches, 32 x 8,192, $s2 steps), then its selection"
-$tr stage=2v2 opponent=shipped:1v1 control_timestep=0.1 updates_per_iter=32 total_steps=$s2 \
+$TR stage=2v2 opponent=shipped:1v1 control_timestep=0.1 updates_per_iter=32 total_steps=$s2 \
   run_dir=/tmp/cur/2v2 ${FAST:-} 2>&1 | quiet >> "$J/curriculum.log"
 python3 -m mjx_soccer.select /tmp/cur/2v2 $SEL 2>&1 | quiet >> "$J/curriculum.log"
+}
+
+target1v1() {
+local s1=${STEPS_1V1:-16000000}
 step "1v1 against shipped:1v0 (4,096 matches, 64 x 8,192, $s1 steps), then its selection"
-$tr stage=1v1 opponent=shipped:1v0 updates_per_iter=64 total_steps=$s1 run_dir=/tmp/cur/1v1 ${FAST:-} \
+$TR stage=1v1 opponent=shipped:1v0 updates_per_iter=64 total_steps=$s1 run_dir=/tmp/cur/1v1 ${FAST:-} \
   2>&1 | quiet >> "$J/curriculum.log"
 python3 -m mjx_soccer.select /tmp/cur/1v1 $SEL 2>&1 | quiet >> "$J/curriculum.log"
 }
+TR="python3 -m mjx_soccer.train eval_every=2000000 snapshot_every=80000 num_envs=4096 batch_size=8192"
 
 batch1v1() {
 step "train_profile chunk, 1v1 at 4,096 matches, reuse 128: 64 x 8,192, 32 x 16,384, 16 x 32,768"
@@ -286,6 +290,7 @@ XLA_FLAGS="$flags" $T1 n_step=$1 total_steps=4000000 eval_every=1000000 run_dir=
   | quiet >> "$J/curriculum.log"
 }
 
+for PLAN in "${@:-curriculum}"; do  # several plans run one after another
 case "$PLAN" in
   curriculum) throughput; curriculum; payoff /tmp/cur/1v0/snapshots ;;
   tune) gl_probe; render_probe; learning 4096 0.0001,0.0001,0.0003,0.0003,0.001,0.001 3000000; payoff
@@ -297,11 +302,14 @@ case "$PLAN" in
   repro) repro ;;
   levers_repro) levers; FAST=$(faster_overrides); repro ;;
   ablations) ablations ;;
-  targets) targets ;;
+  targets) target2v2; target1v1 ;;
+  target2v2) target2v2 ;;
+  target1v1) target1v1 ;;
   batch1v1) batch1v1 ;;
   unroll) unroll ;;
   learn) profile; learn256; payoff /tmp/cur/r256/snapshots; learn64; profile_more ;;
   *) step "unknown plan $PLAN"; exit 2 ;;
 esac
+done
 step done
 touch "$J/done"
