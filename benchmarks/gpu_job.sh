@@ -52,7 +52,9 @@
 #               selection (the 2v2 team to ship, issue 6); then 1v1 against shipped:1v0 for 16M
 #               steps (about 8.5 minutes at the ninth session's 47,000 env steps/s; 9M reached
 #               75 %, still rising) and its selection. About 24 minutes of device time in all.
-#               Its halves run alone as target2v2 and target1v1.
+#               Its halves run alone as target2v2 and target1v1. One job (2026-12-14, H100,
+#               `target2v2 batch1v1 target1v1`) ran the 2v2 half, its selection and the first
+#               batch1v1 row before the device time ran out.
 #   batch1v1    issue 3's 1v1 throughput target (>= 100k env steps/s): the 1v1 training chunk at
 #               4,096 matches and the same reuse (128 samples per env step) in fewer, larger
 #               updates: 64 x 8,192 (the runs' setting, 47,000 env steps/s), 32 x 16,384, 16 x

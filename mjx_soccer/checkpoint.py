@@ -23,9 +23,11 @@ def _leaves(tree) -> dict:
 
 
 def save(mngr: ocp.CheckpointManager, step: int, tree) -> None:
-    """Saves tree as checkpoint `step` and waits: orbax writes to a temporary folder and renames."""
+    """Starts saving tree as checkpoint `step` and returns once its arrays are on the host (so the
+    caller may donate them to the next chunk); a background thread writes them to a temporary
+    folder and renames it when complete, so a run killed mid-write keeps its previous checkpoint.
+    The next save, mngr.wait_until_finished() and mngr.close() wait for the write."""
     mngr.save(step, args=ocp.args.StandardSave(_leaves(tree)))
-    mngr.wait_until_finished()
 
 
 def restore(mngr: ocp.CheckpointManager, like):

@@ -109,54 +109,59 @@ def run(cfg: TrainConfig, *, max_chunks: int | None = None, log=print) -> dict:
     eval_key = jax.random.PRNGKey(cfg.seed + 1_000_003)
     total_iters = cfg.num_iters
     # Chunks are iters_per_chunk long, and snapshot_every long in the last snapshot_fraction of
-    # training, so that snapshots land every snapshot_every env steps (two compiled lengths).
+    # training, so that snapshots land every snapshot_every env steps (one compiled program: the
+    # chunk's length is an argument, not a constant of the program).
     snap_from = int(total_iters * (1.0 - cfg.snapshot_fraction))
     snap_iters = max(1, cfg.snapshot_every // cfg.num_envs)
     eval_iters = max(1, cfg.eval_every // cfg.num_envs)
     ckpt_iters = max(1, cfg.checkpoint_every // cfg.num_envs)
     it = int(runner.iteration)
     last_eval = None
+    if it < total_iters:  # this session evaluates at least once (its last chunk, if not before)
+        trainer.compile_evaluate_ahead(runner.learners.actor, cfg.eval_episodes, opponents)
     t_start, chunks = time.time(), 0
-    while it < total_iters and (max_chunks is None or chunks < max_chunks):
-        if it < snap_from:
-            n = min(cfg.iters_per_chunk, snap_from - it)
-        else:
-            n = min(snap_iters, total_iters - it)
-        t0 = time.time()
-        runner, m = trainer.train_chunk(runner, opponents, n)
-        m = {k: np.asarray(v).tolist() for k, v in jax.device_get(m).items()}  # /seed keys: a list per seed
-        prev, it = it, it + n
-        chunks += 1
-        wall = time.time() - t0
-        env_steps = it * cfg.num_envs
-        row = {"env_steps": env_steps, "iteration": it, "wall_s": round(wall, 3),
-               "env_steps_per_s": n * cfg.num_envs * cfg.num_seeds / wall, **m}
-        final = it >= total_iters
-        if it // eval_iters > prev // eval_iters or final:
-            ev = trainer.evaluate(runner.learners.actor, jax.random.fold_in(eval_key, it), cfg.eval_episodes,
-                                  opponents)
-            ev = {k: np.asarray(v).tolist() for k, v in jax.device_get(ev).items()}
-            row.update({f"eval/{k}": v for k, v in ev.items()})
-            last_eval = ev
-        with open(metrics_path, "a") as f:
-            f.write(json.dumps(row) + "\n")
-        for tag, value in scalars(row).items():
-            board.add_scalar(tag, value, global_step=env_steps)
-        board.flush()
-        if it > snap_from:
-            checkpoint.save_params(os.path.join(run_dir, "snapshots", f"{env_steps:012d}.msgpack"),
-                                   runner.learners.actor, _meta(cfg, trainer, env_steps, opponent_names))
-        if it // ckpt_iters > prev // ckpt_iters or final:
-            checkpoint.save(mngr, it, runner)
-        succ = "" if last_eval is None else f" | success {np.mean(last_eval['success_rate']):.2f}"
-        rate = row["env_steps_per_s"]
-        log(f"[{cfg.stage} {_bar(it / total_iters)}] {env_steps:,}/{total_iters * cfg.num_envs:,} steps | "
-            f"{rate:,.0f} steps/s{succ} | ETA {_eta((total_iters - it) * cfg.num_envs * cfg.num_seeds / rate)}")
-    if it >= total_iters:
-        checkpoint.save_params(os.path.join(run_dir, "final_policy.msgpack"), runner.learners.actor,
-                               _meta(cfg, trainer, it * cfg.num_envs, opponent_names))
-    mngr.close()
-    board.close()
+    try:  # closing waits for a checkpoint still being written, also when the loop raises
+        while it < total_iters and (max_chunks is None or chunks < max_chunks):
+            if it < snap_from:
+                n = min(cfg.iters_per_chunk, snap_from - it)
+            else:
+                n = min(snap_iters, total_iters - it)
+            t0 = time.time()
+            runner, m = trainer.train_chunk(runner, opponents, n)
+            m = {k: np.asarray(v).tolist() for k, v in jax.device_get(m).items()}  # /seed keys: a list per seed
+            prev, it = it, it + n
+            chunks += 1
+            wall = time.time() - t0
+            env_steps = it * cfg.num_envs
+            row = {"env_steps": env_steps, "iteration": it, "wall_s": round(wall, 3),
+                   "env_steps_per_s": n * cfg.num_envs * cfg.num_seeds / wall, **m}
+            final = it >= total_iters
+            if it // eval_iters > prev // eval_iters or final:
+                ev = trainer.evaluate(runner.learners.actor, jax.random.fold_in(eval_key, it), cfg.eval_episodes,
+                                      opponents)
+                ev = {k: np.asarray(v).tolist() for k, v in jax.device_get(ev).items()}
+                row.update({f"eval/{k}": v for k, v in ev.items()})
+                last_eval = ev
+            with open(metrics_path, "a") as f:
+                f.write(json.dumps(row) + "\n")
+            for tag, value in scalars(row).items():
+                board.add_scalar(tag, value, global_step=env_steps)
+            board.flush()
+            if it > snap_from:
+                checkpoint.save_params(os.path.join(run_dir, "snapshots", f"{env_steps:012d}.msgpack"),
+                                       runner.learners.actor, _meta(cfg, trainer, env_steps, opponent_names))
+            if it // ckpt_iters > prev // ckpt_iters or final:
+                checkpoint.save(mngr, it, runner)
+            succ = "" if last_eval is None else f" | success {np.mean(last_eval['success_rate']):.2f}"
+            rate = row["env_steps_per_s"]
+            log(f"[{cfg.stage} {_bar(it / total_iters)}] {env_steps:,}/{total_iters * cfg.num_envs:,} steps | "
+                f"{rate:,.0f} steps/s{succ} | ETA {_eta((total_iters - it) * cfg.num_envs * cfg.num_seeds / rate)}")
+        if it >= total_iters:
+            checkpoint.save_params(os.path.join(run_dir, "final_policy.msgpack"), runner.learners.actor,
+                                   _meta(cfg, trainer, it * cfg.num_envs, opponent_names))
+    finally:
+        mngr.close()
+        board.close()
     return {"run_dir": run_dir, "iteration": it, "env_steps": it * cfg.num_envs, "eval": last_eval,
             "wall_s": time.time() - t_start, "finished": it >= total_iters}
 

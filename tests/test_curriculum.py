@@ -189,7 +189,7 @@ def test_shipped_agents_are_the_default_opponents():
     from mjx_soccer.train import load_opponents
 
     manifest = json.load(open(os.path.join(SHIPPED_DIR, "MANIFEST.json")))
-    assert shipped_names() == ["1v0", "1v1"] and all(manifest[n]["file"] == f"{n}.msgpack" for n in shipped_names())
+    assert shipped_names() == ["1v0", "1v1", "2v2"] and all(manifest[n]["file"] == f"{n}.msgpack" for n in shipped_names())
     for stage, prev, away in (("1v1", "1v0", 1), ("2v2", "1v1", 2)):
         cfg = parse_overrides([f"stage={stage}", "preset=smoke"])
         assert cfg.opponent == f"shipped:{prev}"
@@ -205,6 +205,22 @@ def test_shipped_agents_evaluate_without_training(tmp_path):
     assert evaluate.main(["shipped:1v1", "shipped:1v1@0", "episodes=2", "slots=8", f"out={out}"]) == 0
     rep = json.loads((out / "payoff.json").read_text())
     assert np.array(rep["payoff"]).shape == (2, 2) and rep["competitors"][0].startswith("shipped:1v1")
+
+
+@pytest.mark.slow
+def test_the_shipped_2v2_team_evaluates_without_training(tmp_path):
+    """The shipped 2v2 team is the two learners of one snapshot, with the order-invariant 2v2
+    network, and plays 2v2 matches without training first."""
+    from mjx_soccer.agents.policy import SHIPPED_DIR, load_spec
+
+    _, net, _, names = load_spec("shipped:2v2")
+    selected = json.load(open(os.path.join(SHIPPED_DIR, "MANIFEST.json")))["2v2"]["selected"]
+    assert names == [f"{selected}/learner0", f"{selected}/learner1"]
+    assert (net.n_opponents, net.n_teammates, net.pool_opponents) == (2, 1, True)
+    out = tmp_path / "eval"
+    assert evaluate.main(["shipped:2v2", "shipped:2v2", "format=2v2", "episodes=2", "slots=8", f"out={out}"]) == 0
+    rep = json.loads((out / "payoff.json").read_text())
+    assert np.array(rep["payoff"]).shape == (2, 2) and rep["competitors"][0].startswith("shipped:2v2")
 
 
 @pytest.mark.slow

@@ -65,7 +65,7 @@ def _tensorboard_scalars(logdir: str) -> dict[str, list[tuple[int, float]]]:
     (["colour=red"], "unknown key 'colour'"),
     (["num_envs=5e5"], "num_envs='5e5'"),
     (["stage=1v1", "opponent="], "stage=1v1 needs opponent=PATH"),
-    (["stage=1v1", "opponent=shipped:3v3"], "opponent='shipped:3v3' is not allowed: one of shipped:1v0, shipped:1v1"),
+    (["stage=1v1", "opponent=shipped:3v3"], "opponent='shipped:3v3' is not allowed: one of shipped:1v0, shipped:1v1, shipped:2v2"),
     (["stage=2v2", "opponent=/no/such/run"], "opponent='/no/such/run' does not exist"),
     (["stage=3v3"], "stage='3v3'"),
     (["preset=huge"], "preset 'huge'"),
@@ -167,6 +167,39 @@ def test_scan_matches_a_python_loop_of_iterations():
     for x, y in zip(jax.tree.leaves(a.learners), jax.tree.leaves(b.learners)):
         np.testing.assert_allclose(np.asarray(x), np.asarray(y), rtol=1e-5, atol=1e-6)
     np.testing.assert_array_equal(np.asarray(a.buffers.size), np.asarray(b.buffers.size))
+
+
+def test_a_checkpoint_written_in_the_background_holds_the_state_it_was_given(tmp_path):
+    """checkpoint.save returns while the write goes on; the next chunk runs at once on the same
+    arrays (on a GPU it donates them; on the CPU the host copies share their memory, so JAX keeps
+    them), yet the checkpoint restores the state as it was saved, not as the chunk left it."""
+    from mjx_soccer import checkpoint
+    from mjx_soccer.training.loop import Trainer
+
+    cfg = parse_overrides(["stage=1v0", "preset=smoke", "random_steps=8", "learning_starts=8", "n_step=1"])
+    trainer = Trainer(cfg)
+    runner, _ = trainer.train_chunk(trainer.init(jax.random.PRNGKey(5)), None, 2)
+    expected = jax.tree.map(lambda x: np.array(x, copy=True), runner)
+    mngr = checkpoint.manager(str(tmp_path), 2)
+    checkpoint.save(mngr, 2, runner)
+    after, _ = trainer.train_chunk(runner, None, 3)
+    assert int(after.iteration) == 5  # the state moved on while the checkpoint was being written
+    mngr.close()
+    step, restored = checkpoint.restore(checkpoint.manager(str(tmp_path), 2), after)
+    assert step == 2 and int(restored.iteration) == 2
+    for x, y in zip(jax.tree.leaves(expected), jax.tree.leaves(restored)):
+        np.testing.assert_array_equal(np.asarray(x), np.asarray(y))
+
+
+def test_every_chunk_length_is_one_compiled_program():
+    """A run's chunks of iters_per_chunk, its shorter snapshot chunks and its last remainder
+    lower to the same program: the length is an argument of the loop, not a constant."""
+    from mjx_soccer.training.loop import Trainer
+
+    trainer = Trainer(parse_overrides(["stage=1v0", "preset=smoke"]))
+    like = jax.eval_shape(trainer.init, jax.random.PRNGKey(0))
+    texts = {trainer.train_chunk.lower(like, None, n).as_text() for n in (1, 7, 50)}
+    assert len(texts) == 1
 
 
 def test_seeds_train_side_by_side_independently():

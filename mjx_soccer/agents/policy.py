@@ -107,7 +107,7 @@ def save_agents(path: str, params, net: NetworkConfig, names: list[str], meta: d
 
 
 def shipped_names() -> list[str]:
-    """The stages whose selected agent or team ships with the package ("1v0", "1v1")."""
+    """The stages whose selected agent or team ships with the package ("1v0", "1v1", "2v2")."""
     return sorted(f[:-len(".msgpack")] for f in os.listdir(SHIPPED_DIR) if f.endswith(".msgpack"))
 
 

@@ -1,4 +1,4 @@
-"""The compiled training loop: all seeds, matches, buffers and updates in one jitted lax.scan.
+"""The compiled training loop: all seeds, matches, buffers and updates in one jitted loop.
 
 One iteration steps every parallel match once with the learners' noisy actions (uniform random
 during warm-up) and the frozen opponents' deterministic actions (actors of the previous stage's
@@ -17,6 +17,7 @@ parameters stay identical; per-device keys are fold_in(key, device index), never
 
 from __future__ import annotations
 
+import concurrent.futures
 import dataclasses
 import functools
 import math
@@ -104,9 +105,10 @@ class Trainer:
         self.local_envs = cfg.num_envs // self.num_devices
         self.agent = TD3(self.net, cfg.td3_config(), axis_name=AXIS)
         self.matches = Matches(cfg.env_config(control_timestep=cfg.eval_control_timestep), self.net, opponent_net)
-        self.train_chunk = jax.jit(self._train_chunk, static_argnums=2, donate_argnums=0)
+        self.train_chunk = jax.jit(self._train_chunk, donate_argnums=0)
         self.step = jax.jit(functools.partial(self._train_chunk, n_iters=1))
         self._evaluate = jax.jit(self._evaluate_impl, static_argnums=2)
+        self._compiled_evaluations: dict[int, concurrent.futures.Future] = {}  # compile_evaluate_ahead
 
     # Initial state.
     def init(self, key: jax.Array) -> Runner:
@@ -319,23 +321,33 @@ class Trainer:
                                 returns=jnp.where(done, 0.0, returns))
         return runner, metrics
 
-    def _train_chunk(self, runner: Runner, opponents, n_iters: int):
-        """n_iters iterations on every device (shard_map over the mesh); metrics reduced."""
-        spec = _spec(runner)
-        return self._on_devices(lambda r, opp: self._scan(r, opp, n_iters), (runner, opponents),
-                                (spec, jax.tree.map(lambda _: P(), opponents)), (spec, P()))
+    def _train_chunk(self, runner: Runner, opponents, n_iters):
+        """n_iters iterations on every device (shard_map over the mesh); metrics reduced. n_iters
+        is traced (a Python int passed to train_chunk becomes an i32 scalar), so every chunk
+        length shares one compiled program: a run's regular chunks, its shorter snapshot chunks
+        and its last remainder compile once, not once per length."""
+        spec, n_iters = _spec(runner), jnp.asarray(n_iters, jnp.int32)
+        return self._on_devices(lambda r, opp, n: self._scan(r, opp, n), (runner, opponents, n_iters),
+                                (spec, jax.tree.map(lambda _: P(), opponents), P()), (spec, P()))
 
-    def _scan(self, runner: Runner, opponents, n_iters: int):
-        def body(r, _):
-            return self.iteration(r, opponents)
-        runner, metrics = jax.lax.scan(body, runner, None, length=n_iters)
-        per_seed = {"episode_return/seed": jnp.sum(metrics.pop("return_sum/seed"), 0) / jnp.maximum(
-            jnp.sum(metrics["episodes/seed"], 0), 1.0), "episodes/seed": jnp.sum(metrics.pop("episodes/seed"), 0)}
-        n_actor = jnp.maximum(jnp.sum(metrics.pop("actor_steps")), 1.0)  # the chunk's actor steps
-        actor = {"actor_loss": jnp.sum(metrics.pop("actor_loss")) / n_actor}
-        return runner, jax.tree.map(jnp.mean, metrics) | per_seed | actor | {
-            "episodes": jnp.sum(metrics["episodes"]), "goals": jnp.sum(metrics["goals"]),
-            "nonfinite": jnp.sum(metrics["nonfinite"])}
+    def _scan(self, runner: Runner, opponents, n_iters):
+        """n_iters iterations (an int, or an i32 scalar: a while loop), with the chunk's metrics
+        as sums over its iterations: means, the chunk's mean actor loss and per-seed returns."""
+        metric_shapes = jax.eval_shape(self.iteration, runner, opponents)[1]
+
+        def body(_, carry):
+            r, total = carry
+            r, m = self.iteration(r, opponents)
+            return r, jax.tree.map(jnp.add, total, m)
+
+        zeros = jax.tree.map(lambda x: jnp.zeros(x.shape, x.dtype), metric_shapes)
+        runner, metrics = jax.lax.fori_loop(0, n_iters, body, (runner, zeros))
+        per_seed = {"episode_return/seed": metrics.pop("return_sum/seed") / jnp.maximum(metrics["episodes/seed"], 1.0),
+                    "episodes/seed": metrics.pop("episodes/seed")}
+        actor = {"actor_loss": metrics.pop("actor_loss") / jnp.maximum(metrics.pop("actor_steps"), 1.0)}
+        sums = {k: metrics.pop(k) for k in ("episodes", "goals", "nonfinite")}
+        means = jax.tree.map(lambda v: v / jnp.maximum(n_iters, 1), metrics)
+        return runner, means | per_seed | actor | sums
 
     # Evaluation.
     def evaluate(self, actor_params, key, n_episodes: int, opponents=None) -> dict:
@@ -344,7 +356,26 @@ class Trainer:
         actor_params: [S, L, ...] learner actors; opponents: [O, ...] frozen actors. Returns per
         seed: success_rate (a home goal within the time limit) and every result of
         mjx_soccer.evaluation.match (goal difference, episode length, each team's statistics)."""
+        ahead = self._compiled_evaluations.get(n_episodes)
+        if ahead is not None:
+            return ahead.result()(actor_params, key, opponents)
         return self._evaluate(actor_params, key, n_episodes, opponents)
+
+    def compile_evaluate_ahead(self, actor_params, n_episodes: int, opponents=None) -> None:
+        """Compiles evaluate(actor_params-like, key, n_episodes, opponents) in a background
+        thread, so that the compilation overlaps the first training chunks (XLA compiles with
+        Python's lock released) instead of stalling the first evaluation; evaluate then runs the
+        compiled program (or waits for it). A compilation error surfaces at that evaluate."""
+        if n_episodes in self._compiled_evaluations:
+            return
+        def like_of(x):  # an uncommitted array (the key) goes wherever the program runs
+            return jax.ShapeDtypeStruct(x.shape, x.dtype, sharding=x.sharding if getattr(x, "committed", False) else None)
+
+        like = jax.tree.map(like_of, (actor_params, jax.random.PRNGKey(0), opponents))
+        pool = concurrent.futures.ThreadPoolExecutor(max_workers=1, thread_name_prefix="compile-evaluate")
+        self._compiled_evaluations[n_episodes] = pool.submit(
+            lambda: self._evaluate.lower(like[0], like[1], n_episodes, like[2]).compile())
+        pool.shutdown(wait=False)
 
     def _evaluate_impl(self, actor_params, key, n_episodes: int, opponents):
         """Each device plays n_episodes / D matches per seed with its own key; means over devices."""
