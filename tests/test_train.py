@@ -150,7 +150,7 @@ def test_killed_run_resumes_from_its_last_checkpoint(tmp_path):
 
 
 def test_scan_matches_a_python_loop_of_iterations():
-    """train_chunk's lax.scan over 2 iterations equals running one iteration twice.
+    """train_chunk's loop over 2 iterations equals running one iteration twice.
 
     One-step targets: the two programs' physics differ by float noise (next_obs by up to 2e-5 in
     the second row), and with n_step=3 every first-row sample bootstraps from that row too, which
