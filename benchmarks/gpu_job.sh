@@ -66,6 +66,7 @@ export PYTHONPATH=/tmp/site:$PWD PYTHONUNBUFFERED=1
 step() { echo "[$(date +%T)] $*" >> "$J/steps.log"; }
 quiet() { grep -v -e "Failed to import warp" -e "Failed to import mujoco_warp" -e "^$" ; }  # MJX's notes on MuJoCo Warp
 SEL="task_episodes=1000 payoff_episodes=500 max_finalists=4 slots=32768"  # every plan's selections
+TR="python3 -m mjx_soccer.train eval_every=2000000 snapshot_every=80000 num_envs=4096 batch_size=8192"  # target2v2, target1v1
 
 throughput() {
 step "train_sps 1v0 defaults; 1v1 4096 x 8192 x 32"
@@ -186,7 +187,6 @@ $TR stage=1v1 opponent=shipped:1v0 updates_per_iter=64 total_steps=$s1 run_dir=/
   2>&1 | quiet >> "$J/curriculum.log"
 python3 -m mjx_soccer.select /tmp/cur/1v1 $SEL 2>&1 | quiet >> "$J/curriculum.log"
 }
-TR="python3 -m mjx_soccer.train eval_every=2000000 snapshot_every=80000 num_envs=4096 batch_size=8192"
 
 batch1v1() {
 step "train_profile chunk, 1v1 at 4,096 matches, reuse 128: 64 x 8,192, 32 x 16,384, 16 x 32,768"

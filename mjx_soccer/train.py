@@ -117,7 +117,7 @@ def run(cfg: TrainConfig, *, max_chunks: int | None = None, log=print) -> dict:
     ckpt_iters = max(1, cfg.checkpoint_every // cfg.num_envs)
     it = int(runner.iteration)
     last_eval = None
-    if it < total_iters:  # this session evaluates at least once (its last chunk, if not before)
+    if it < total_iters and max_chunks is None:  # this session evaluates at least once: its last chunk
         trainer.compile_evaluate_ahead(runner.learners.actor, cfg.eval_episodes, opponents)
     t_start, chunks = time.time(), 0
     try:  # closing waits for a checkpoint still being written, also when the loop raises

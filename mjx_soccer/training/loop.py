@@ -327,10 +327,10 @@ class Trainer:
         length shares one compiled program: a run's regular chunks, its shorter snapshot chunks
         and its last remainder compile once, not once per length."""
         spec, n_iters = _spec(runner), jnp.asarray(n_iters, jnp.int32)
-        return self._on_devices(lambda r, opp, n: self._scan(r, opp, n), (runner, opponents, n_iters),
+        return self._on_devices(lambda r, opp, n: self._iterations(r, opp, n), (runner, opponents, n_iters),
                                 (spec, jax.tree.map(lambda _: P(), opponents), P()), (spec, P()))
 
-    def _scan(self, runner: Runner, opponents, n_iters):
+    def _iterations(self, runner: Runner, opponents, n_iters):
         """n_iters iterations (an int, or an i32 scalar: a while loop), with the chunk's metrics
         as sums over its iterations: means, the chunk's mean actor loss and per-seed returns."""
         metric_shapes = jax.eval_shape(self.iteration, runner, opponents)[1]
