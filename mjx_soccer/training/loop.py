@@ -327,7 +327,7 @@ class Trainer:
         length shares one compiled program: a run's regular chunks, its shorter snapshot chunks
         and its last remainder compile once, not once per length."""
         spec, n_iters = _spec(runner), jnp.asarray(n_iters, jnp.int32)
-        return self._on_devices(lambda r, opp, n: self._iterations(r, opp, n), (runner, opponents, n_iters),
+        return self._on_devices(self._iterations, (runner, opponents, n_iters),
                                 (spec, jax.tree.map(lambda _: P(), opponents), P()), (spec, P()))
 
     def _iterations(self, runner: Runner, opponents, n_iters):
