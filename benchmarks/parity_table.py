@@ -1,6 +1,6 @@
 """Prints the side-by-side parity table (dm_control vs mjx_soccer) that the README shows.
 
-    python benchmarks/parity_table.py            # defaults, Newton, and the 0.00625 s physics step
+    python benchmarks/parity_table.py            # defaults, Newton, and the coarser physics steps
     python benchmarks/parity_table.py --variant solver=cg,solver_iterations=4 --variant ls_iterations=2
 
 Each --variant is a comma-separated list of EnvConfig options (as env_sps --set takes them),
@@ -17,7 +17,8 @@ configure_cpu_threads()
 from mjx_soccer import parity  # noqa: E402
 
 VARIANTS = {"mjx_soccer": {}, "Newton, 2 iterations": dict(solver="newton", solver_iterations=2),
-            "physics 0.00625 s, Newton 2": dict(physics_timestep=0.00625, solver="newton", solver_iterations=2)}
+            "physics 0.00625 s, Newton 2": dict(physics_timestep=0.00625, solver="newton", solver_iterations=2),
+            "physics 1/120 s": dict(physics_timestep=0.05 / 6)}
 
 
 def main() -> int:

@@ -16,11 +16,11 @@ VARIANTS = {
     # with Newton's 2 iterations, not with CG's 3 or 4 (benchmarks/RESULTS.md).
     "physics 0.00625 s, Newton": pytest.param(dict(physics_timestep=0.00625, solver="newton", solver_iterations=2),
                                               marks=pytest.mark.slow),
+    # A coarser step for CG (6 substeps per control step): it passes, where 0.00625 s and 0.01 s fail.
+    "physics 1/120 s": pytest.param(dict(physics_timestep=0.05 / 6), marks=pytest.mark.slow),
     # The arena's solver before CG became the default.
     "Newton, 2 iterations": pytest.param(dict(solver="newton", solver_iterations=2), marks=pytest.mark.slow),
 }
-
-
 
 
 @pytest.mark.parametrize("options", list(VARIANTS.values()), ids=list(VARIANTS))
