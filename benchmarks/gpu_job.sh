@@ -55,8 +55,8 @@
 #               Its halves run alone as target2v2 and target1v1. One job (2026-12-14, H100,
 #               `target2v2 batch1v1 target1v1`) ran the 2v2 half, its selection and the first
 #               batch1v1 row before the device time ran out.
-#   coarse      issue 2: env_sps for 1v1 and 2v2 at 65,536 matches: the defaults, ls_iterations=2,
-#               physics 1/120 s, and both (each passes parity). About 4 minutes.
+#   coarse      issue 2: env_sps for 1v1 and 2v2 at 65,536 matches: the defaults, physics 1/120 s,
+#               ls_iterations=2, and both (each passes parity). About 4 minutes.
 #   batch1v1    issue 3's 1v1 throughput target (>= 100k env steps/s): the 1v1 training chunk at
 #               4,096 matches and the same reuse (128 samples per env step) in fewer, larger
 #               updates: 64 x 8,192 (the runs' setting, 47,000 env steps/s), 32 x 16,384, 16 x
@@ -203,9 +203,9 @@ coarse() {  # issue 2: coarser physics steps than the default 0.005 s, and fewer
   # iterations (under vmap MJX's line search runs every one of them): 1/120 s (6 substeps) and
   # ls_iterations=2 each pass every parity quantity (RESULTS.md, twelfth session); one env_sps
   # call each, the defaults first
-step "env_sps 1v1, 2v2 at 65,536 matches: defaults; ls_iterations=2; physics 1/120 s; both"
+step "env_sps 1v1, 2v2 at 65,536 matches: defaults; physics 1/120 s; ls_iterations=2; both"
 B="python3 benchmarks/env_sps.py --scenarios 1v1,2v2 --batch-sizes 65536 --steps 40 --repeats 2 --dm-control-steps 0 --json $J/coarse.jsonl"
-for v in "" "--ls-iterations 2" "--physics-timestep 0.008333333333333333" "--physics-timestep 0.008333333333333333 --ls-iterations 2"; do
+for v in "" "--physics-timestep 0.008333333333333333" "--ls-iterations 2" "--physics-timestep 0.008333333333333333 --ls-iterations 2"; do
   $B $v 2>&1 | quiet >> "$J/env_sps.log"
 done
 }
