@@ -8,6 +8,7 @@ raise ConfigError with one line naming the key or value and what is allowed.
 from __future__ import annotations
 
 import dataclasses
+import fractions
 import math
 import os
 import types
@@ -222,7 +223,11 @@ def cast_field(cls, name: str, text: str):
         try:
             return float(text)
         except ValueError:
-            raise ConfigError(f"{name}={text!r} is not allowed: a number") from None
+            pass
+        try:  # a fraction such as physics_timestep=1/120
+            return float(fractions.Fraction(text))
+        except (ValueError, ZeroDivisionError):
+            raise ConfigError(f"{name}={text!r} is not allowed: a number or a fraction like 1/120") from None
     if typing.get_origin(hint) is tuple:
         item = typing.get_args(hint)[0]
         try:

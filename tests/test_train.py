@@ -70,6 +70,8 @@ def _tensorboard_scalars(logdir: str) -> dict[str, list[tuple[int, float]]]:
     (["stage=3v3"], "stage='3v3'"),
     (["preset=huge"], "preset 'huge'"),
     (["control_timestep=0.033"], "control_timestep=0.033"),
+    (["physics_timestep=1/0"], "physics_timestep='1/0' is not allowed: a number or a fraction like 1/120"),
+    (["gamma=high"], "gamma='high' is not allowed: a number or a fraction like 1/120"),
     (["es"], "argument 'es'"),
     (["num_seeds=2", "lr_per_seed=1e-4"], "lr_per_seed=(0.0001,) is not allowed: one learning rate per seed: 2"),
     (["lr_per_seed=fast"], "lr_per_seed='fast' is not allowed: comma-separated floats like 1e-4,3e-4"),
@@ -89,6 +91,7 @@ def test_arena_options_reach_the_env():
     env = cfg.env_config()
     assert (env.home, env.away, env.control_timestep, env.unroll_solver, env.reward) == (2, 2, 0.1, True, "sparse")
     assert parse_overrides(["stage=1v0"]).env_config().unroll_solver is False
+    assert parse_overrides(["physics_timestep=1/120"]).env_config().n_substeps == 6  # a fraction, exactly
 
 
 def test_changed_settings_refuse_to_resume(smoke_run, capsys):

@@ -35,7 +35,8 @@ class EnvConfig:
     control_timestep: float = 0.05
     """Seconds between two agent actions (the paper: 0.05; HCT trains at 0.1)."""
     physics_timestep: float = 0.005
-    """MuJoCo timestep; the control step must be a whole multiple of it (dm_control: 0.005)."""
+    """MuJoCo timestep; the control step must be a whole multiple of it (dm_control: 0.005). A
+    speed option: 1/120 (6 substeps per 0.05 s) also passes the parity tests (tests/test_parity.py)."""
     time_limit: float | None = None
     """Episode length in seconds; None picks the authors' 30 s (1v0, 1v1) or 45 s (2v2)."""
     pitch: str = "authors"
