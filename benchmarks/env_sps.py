@@ -14,7 +14,6 @@ core with random actions at the same control step, and the ratio is printed.
 from __future__ import annotations
 
 import argparse
-import fractions
 import json
 import os
 import platform
@@ -31,6 +30,7 @@ from mjx_soccer.runtime import configure_cpu_threads  # noqa: E402
 
 configure_cpu_threads()
 from mjx_soccer.env import make  # noqa: E402
+from mjx_soccer.config import parse_number  # noqa: E402
 from mjx_soccer.env.config import EnvConfig  # noqa: E402
 
 SCENARIOS = {"1v0": (1, 0), "1v1": (1, 1), "2v2": (2, 2)}
@@ -110,19 +110,14 @@ def bench_dm_control(scenario: str, steps: int, control_timestep: float) -> dict
     return dict(scenario=scenario, steps=steps, match_sps=steps / dt, agent_sps=steps / dt * len(players))
 
 
-def seconds(text: str) -> float:
-    """A time step from the command line: a number (0.005) or a fraction (1/120)."""
-    return float(fractions.Fraction(text))
-
-
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--scenarios", default="1v0,1v1,2v2")
     p.add_argument("--batch-sizes", default="1024,4096,16384,32768")
     p.add_argument("--steps", type=int, default=100, help="control steps per timed rollout")
     p.add_argument("--repeats", type=int, default=3)
-    p.add_argument("--control-timestep", type=seconds, default=0.05)
-    p.add_argument("--physics-timestep", type=seconds, default=EnvConfig.physics_timestep,
+    p.add_argument("--control-timestep", type=parse_number, default=0.05)
+    p.add_argument("--physics-timestep", type=parse_number, default=EnvConfig.physics_timestep,
                    help="a number or a fraction: 0.005 (the default), 1/120")
     p.add_argument("--solver-iterations", type=int, default=EnvConfig.solver_iterations)
     p.add_argument("--ls-iterations", type=int, default=EnvConfig.ls_iterations)

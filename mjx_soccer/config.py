@@ -199,6 +199,18 @@ class TrainConfig:
 _FIELDS = {f.name: f for f in dataclasses.fields(TrainConfig)}
 
 
+def parse_number(text: str) -> float:
+    """A number (0.005, 1e-4, inf) or a fraction (physics_timestep=1/120); ValueError if neither."""
+    try:
+        return float(text)
+    except ValueError:
+        pass
+    try:
+        return float(fractions.Fraction(text))
+    except ZeroDivisionError:
+        raise ValueError(f"{text!r} divides by zero") from None
+
+
 def cast_field(cls, name: str, text: str):
     """Casts a command-line string to the type of dataclass cls's field `name` (ConfigError if bad)."""
     hint = typing.get_type_hints(cls)[name]
@@ -221,12 +233,8 @@ def cast_field(cls, name: str, text: str):
             raise ConfigError(f"{name}={text!r} is not allowed: an integer (write 500000, not 5e5)") from None
     if hint is float:
         try:
-            return float(text)
+            return parse_number(text)
         except ValueError:
-            pass
-        try:  # a fraction such as physics_timestep=1/120
-            return float(fractions.Fraction(text))
-        except (ValueError, ZeroDivisionError):
             raise ConfigError(f"{name}={text!r} is not allowed: a number or a fraction like 1/120") from None
     if typing.get_origin(hint) is tuple:
         item = typing.get_args(hint)[0]
