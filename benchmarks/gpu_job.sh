@@ -205,7 +205,7 @@ coarse() {  # issue 2: coarser physics steps than the default 0.005 s, and fewer
   # call each, the defaults first
 step "env_sps 1v1, 2v2 at 65,536 matches: defaults; physics 1/120 s; ls_iterations=2; both"
 B="python3 benchmarks/env_sps.py --scenarios 1v1,2v2 --batch-sizes 65536 --steps 40 --repeats 2 --dm-control-steps 0 --json $J/coarse.jsonl"
-for v in "" "--physics-timestep 0.008333333333333333" "--ls-iterations 2" "--physics-timestep 0.008333333333333333 --ls-iterations 2"; do
+for v in "" "--physics-timestep 1/120" "--ls-iterations 2" "--physics-timestep 1/120 --ls-iterations 2"; do
   $B $v 2>&1 | quiet >> "$J/env_sps.log"
 done
 }

@@ -1,6 +1,6 @@
 """Prints the side-by-side parity table (dm_control vs mjx_soccer) that the README shows.
 
-    python benchmarks/parity_table.py            # defaults, Newton, and the coarser physics steps
+    python benchmarks/parity_table.py            # parity.VARIANTS: defaults, Newton, the coarser steps
     python benchmarks/parity_table.py --variant solver=cg,solver_iterations=4 --variant ls_iterations=2
 
 Each --variant is a comma-separated list of EnvConfig options (as env_sps --set takes them),
@@ -16,10 +16,6 @@ from mjx_soccer.runtime import configure_cpu_threads  # noqa: E402
 configure_cpu_threads()
 from mjx_soccer import parity  # noqa: E402
 
-VARIANTS = {"mjx_soccer": {}, "Newton, 2 iterations": dict(solver="newton", solver_iterations=2),
-            "physics 0.00625 s, Newton 2": dict(physics_timestep=0.00625, solver="newton", solver_iterations=2),
-            "physics 1/120 s": dict(physics_timestep=0.05 / 6)}
-
 
 def main() -> int:
     import argparse
@@ -30,7 +26,7 @@ def main() -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--variant", action="append", default=[], metavar="KEY=VALUE[,KEY=VALUE]")
     args = p.parse_args()
-    variants = dict(VARIANTS) if not args.variant else {"mjx_soccer": {}}
+    variants = dict(parity.VARIANTS) if not args.variant else {"default": parity.VARIANTS["default"]}
     for v in args.variant:
         variants[v] = {key: cast_field(EnvConfig, key, value)
                        for key, _, value in (item.partition("=") for item in v.split(","))}

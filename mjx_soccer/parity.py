@@ -237,6 +237,19 @@ def scenarios(control_timestep: float):
     }
 
 
+# The arena settings the parity tests cover (tests/test_parity.py) and the README's table shows
+# (benchmarks/parity_table.py): the defaults, the solver before CG, and the coarser physics steps
+# offered for speed. Each coarser step needs its own check: the run-in impact does not change
+# steadily with the step (benchmarks/RESULTS.md, twelfth session).
+VARIANTS = {
+    "default": {},
+    "Newton, 2 iterations": dict(solver="newton", solver_iterations=2),
+    # 8 substeps per 0.05 s control step: passes with Newton's 2 iterations, not with CG's 3 or 4.
+    "physics 0.00625 s, Newton 2": dict(physics_timestep=0.00625, solver="newton", solver_iterations=2),
+    # 6 substeps with the default CG: passes, where 0.00625 s and 0.01 s fail.
+    "physics 1/120 s": dict(physics_timestep=1 / 120),
+}
+
 # Tolerances: absolute or relative bound per quantity, with the reason (see README's table).
 TOLERANCES = {
     "speed after 1 s (m/s)": ("rel", 0.05, "same masses, gears, damping and shell-ground friction"),

@@ -10,20 +10,12 @@ pytest.importorskip("dm_control")
 
 from mjx_soccer import parity  # noqa: E402
 
-VARIANTS = {
-    "default": dict(),
-    # The coarser physics step offered for speed (8 substeps per 0.05 s control step): it passes
-    # with Newton's 2 iterations, not with CG's 3 or 4 (benchmarks/RESULTS.md).
-    "physics 0.00625 s, Newton": pytest.param(dict(physics_timestep=0.00625, solver="newton", solver_iterations=2),
-                                              marks=pytest.mark.slow),
-    # A coarser step for CG (6 substeps per control step): it passes, where 0.00625 s and 0.01 s fail.
-    "physics 1/120 s": pytest.param(dict(physics_timestep=0.05 / 6), marks=pytest.mark.slow),
-    # The arena's solver before CG became the default.
-    "Newton, 2 iterations": pytest.param(dict(solver="newton", solver_iterations=2), marks=pytest.mark.slow),
-}
+# The defaults run in the default suite; the other settings (mjx_soccer.parity.VARIANTS) are slow.
+VARIANTS = [pytest.param(options, marks=() if label == "default" else pytest.mark.slow, id=label)
+            for label, options in parity.VARIANTS.items()]
 
 
-@pytest.mark.parametrize("options", list(VARIANTS.values()), ids=list(VARIANTS))
+@pytest.mark.parametrize("options", VARIANTS)
 def test_scripted_scenarios_match_dm_control(options):
     runners = {"mjx": {(1, 0): parity.MjxRunner(1, 0, **options), (1, 1): parity.MjxRunner(1, 1, **options)}}
     rows = parity.compare(runners, control_timestep=0.05)
