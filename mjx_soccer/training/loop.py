@@ -106,6 +106,10 @@ class Trainer:
         self.agent = TD3(self.net, cfg.td3_config(), axis_name=AXIS)
         self.matches = Matches(cfg.env_config(control_timestep=cfg.eval_control_timestep), self.net, opponent_net)
         self.train_chunk = jax.jit(self._train_chunk, donate_argnums=0)
+        # iteration as one jitted function: _iterations' eval_shape of it and its loop body then
+        # share one trace (jit caches it by argument shapes), where tracing it twice took 8 of a
+        # 2v2 chunk's 14 s of tracing on the 2-core CPU.
+        self._iteration = jax.jit(self.iteration)
         self.step = jax.jit(functools.partial(self._train_chunk, n_iters=1))
         self._evaluate = jax.jit(self._evaluate_impl, static_argnums=2)
         self._compiled_evaluations: dict[int, concurrent.futures.Future] = {}  # compile_evaluate_ahead
@@ -333,11 +337,11 @@ class Trainer:
     def _iterations(self, runner: Runner, opponents, n_iters):
         """n_iters iterations (an int, or an i32 scalar: a while loop), with the chunk's metrics
         as sums over its iterations: means, the chunk's mean actor loss and per-seed returns."""
-        metric_shapes = jax.eval_shape(self.iteration, runner, opponents)[1]
+        metric_shapes = jax.eval_shape(self._iteration, runner, opponents)[1]
 
         def body(_, carry):
             r, total = carry
-            r, m = self.iteration(r, opponents)
+            r, m = self._iteration(r, opponents)
             return r, jax.tree.map(jnp.add, total, m)
 
         zeros = jax.tree.map(lambda x: jnp.zeros(x.shape, x.dtype), metric_shapes)
