@@ -88,8 +88,10 @@ def run(cfg: TrainConfig, *, max_chunks: int | None = None, log=print) -> dict:
             raise ConfigError(f"run_dir={run_dir!r} was trained on {saved} devices, this machine gives "
                               f"{trainer.num_devices}: resume with devices={saved}")
     checkpoint.write_json(layout_path, {"devices": trainer.num_devices})
-    runner = trainer.init(jax.random.PRNGKey(cfg.seed))
     mngr = checkpoint.manager(os.path.join(run_dir, "checkpoints"), cfg.keep_checkpoints)
+    if (mngr.latest_step() or 0) < cfg.num_iters:  # chunks to run: their program compiles while
+        trainer.compile_chunk_ahead(opponents)  # init (the env's reset) compiles and runs
+    runner = trainer.init(jax.random.PRNGKey(cfg.seed))
     metrics_path = os.path.join(run_dir, "metrics.jsonl")
     if mngr.latest_step() is not None:
         step, runner = checkpoint.restore(mngr, runner)
@@ -127,7 +129,7 @@ def run(cfg: TrainConfig, *, max_chunks: int | None = None, log=print) -> dict:
             else:
                 n = min(snap_iters, total_iters - it)
             t0 = time.time()
-            runner, m = trainer.train_chunk(runner, opponents, n)
+            runner, m = trainer.run_chunk(runner, opponents, n)
             m = {k: np.asarray(v).tolist() for k, v in jax.device_get(m).items()}  # /seed keys: a list per seed
             prev, it = it, it + n
             chunks += 1

@@ -205,6 +205,26 @@ def test_every_chunk_length_is_one_compiled_program():
     assert len(texts) == 1
 
 
+def test_a_chunk_compiled_ahead_runs_as_train_chunk():
+    """compile_chunk_ahead compiles the chunk for init's runner while init runs; run_chunk then
+    uses that program for every chunk length (train_chunk's jit never compiles) and gives what
+    train_chunk gives."""
+    from mjx_soccer.training.loop import Trainer
+
+    cfg = parse_overrides(["stage=1v0", "preset=smoke", "random_steps=8", "learning_starts=8"])
+    ahead = Trainer(cfg)
+    ahead.compile_chunk_ahead(None)
+    a = ahead.init(jax.random.PRNGKey(5))
+    plain = Trainer(cfg)
+    b = plain.init(jax.random.PRNGKey(5))
+    for n in (2, 3):
+        a, ma = ahead.run_chunk(a, None, n)
+        b, mb = plain.train_chunk(b, None, n)
+    assert ahead.train_chunk._cache_size() == 0 and int(a.iteration) == 5
+    for x, y in zip(jax.tree.leaves((a, ma)), jax.tree.leaves((b, mb))):
+        np.testing.assert_array_equal(np.asarray(x), np.asarray(y))
+
+
 def test_seeds_train_side_by_side_independently():
     from mjx_soccer.training.loop import Trainer
 

@@ -67,6 +67,20 @@ def _is_spec(x) -> bool:
     return isinstance(x, P)
 
 
+def _like(x):
+    """x as a jax.ShapeDtypeStruct for compiling ahead: a committed array keeps its sharding, an
+    uncommitted one (a fresh key, a loaded opponent) goes wherever the program runs."""
+    return jax.ShapeDtypeStruct(x.shape, x.dtype, sharding=x.sharding if getattr(x, "committed", False) else None)
+
+
+def _in_background(name: str, fn) -> concurrent.futures.Future:
+    """fn() in a thread of its own (XLA compiles with Python's lock released)."""
+    pool = concurrent.futures.ThreadPoolExecutor(max_workers=1, thread_name_prefix=name)
+    future = pool.submit(fn)
+    pool.shutdown(wait=False)
+    return future
+
+
 def _device_key(key: jax.Array) -> jax.Array:
     """A key of this device: fold_in(key, device index) inside the sharded loop."""
     return jax.random.fold_in(key, jax.lax.axis_index(AXIS))
@@ -113,9 +127,31 @@ class Trainer:
         self.step = jax.jit(functools.partial(self._train_chunk, n_iters=1))
         self._evaluate = jax.jit(self._evaluate_impl, static_argnums=2)
         self._compiled_evaluations: dict[int, concurrent.futures.Future] = {}  # compile_evaluate_ahead
+        self._compiled_chunk: concurrent.futures.Future | None = None  # compile_chunk_ahead
+        self._runner_like: Runner | None = None
 
     # Initial state.
     def init(self, key: jax.Array) -> Runner:
+        # Built directly into the mesh's shardings (on several hosts each process computes only
+        # its own devices' shares).
+        like = self.runner_like()
+        runner = jax.jit(self._build, out_shardings=jax.tree.map(lambda x: x.sharding, like))(key)
+        # Distinct device buffers for every leaf (targets start equal to the online networks), so
+        # that the whole runner can be donated; placed with the shardings the chunk's outputs have,
+        # so that the second chunk does not compile again.
+        runner = jax.tree.map(lambda x: jnp.array(x, copy=True), runner)
+        return jax.device_put(runner, self.shardings(runner))
+
+    def runner_like(self) -> Runner:
+        """What init returns, as jax.ShapeDtypeStruct leaves with their shardings (for compiling
+        ahead; shapes do not depend on the key)."""
+        if self._runner_like is None:
+            shapes = jax.eval_shape(self._build, jax.random.PRNGKey(0))
+            self._runner_like = jax.tree.map(lambda x, sh: jax.ShapeDtypeStruct(x.shape, x.dtype, sharding=sh),
+                                             shapes, self.shardings(shapes))
+        return self._runner_like
+
+    def _build(self, key: jax.Array) -> Runner:
         cfg, D = self.cfg, self.num_devices
         seeds = jax.vmap(lambda s: jax.random.fold_in(key, s))(jnp.arange(cfg.num_seeds))
 
@@ -136,23 +172,13 @@ class Trainer:
             buf = replay.init_buffer(cfg.buffer_size // D, example)
             return env, jax.tree.map(lambda x: jnp.broadcast_to(x, (self.env.num_players,) + x.shape), buf)
 
-        def build(seeds):
-            learners, k_run, k_env = jax.vmap(one)(seeds)  # k_env: [S, D]
-            if cfg.lr_per_seed:  # [S, 1]: seed s's rate for all its learners
-                lr = jnp.asarray(cfg.lr_per_seed, jnp.float32)[:, None]
-                learners = self.agent.with_learning_rates(learners, lr, lr)
-            env, buffers = jax.vmap(jax.vmap(shard))(jnp.swapaxes(k_env, 0, 1))  # [D, S, ...]
-            return Runner(env=env, learners=learners, buffers=buffers, key=k_run,
-                          iteration=jnp.zeros((), jnp.int32), returns=jnp.zeros((D, cfg.num_seeds, self.local_envs)))
-
-        # Built directly into the mesh's shardings (on several hosts each process computes only
-        # its own devices' shares).
-        runner = jax.jit(build, out_shardings=self.shardings(jax.eval_shape(build, seeds)))(seeds)
-        # Distinct device buffers for every leaf (targets start equal to the online networks), so
-        # that the whole runner can be donated; placed with the shardings the chunk's outputs have,
-        # so that the second chunk does not compile again.
-        runner = jax.tree.map(lambda x: jnp.array(x, copy=True), runner)
-        return jax.device_put(runner, self.shardings(runner))
+        learners, k_run, k_env = jax.vmap(one)(seeds)  # k_env: [S, D]
+        if cfg.lr_per_seed:  # [S, 1]: seed s's rate for all its learners
+            lr = jnp.asarray(cfg.lr_per_seed, jnp.float32)[:, None]
+            learners = self.agent.with_learning_rates(learners, lr, lr)
+        env, buffers = jax.vmap(jax.vmap(shard))(jnp.swapaxes(k_env, 0, 1))  # [D, S, ...]
+        return Runner(env=env, learners=learners, buffers=buffers, key=k_run,
+                      iteration=jnp.zeros((), jnp.int32), returns=jnp.zeros((D, cfg.num_seeds, self.local_envs)))
 
     def shardings(self, runner: Runner) -> Runner:
         """NamedShardings of the runner's leaves on this trainer's mesh. Empty leaves (MJX's
@@ -325,6 +351,22 @@ class Trainer:
                                 returns=jnp.where(done, 0.0, returns))
         return runner, metrics
 
+    def compile_chunk_ahead(self, opponents=None) -> None:
+        """Compiles train_chunk for init's runner and these opponents in a background thread, so
+        that the compilation overlaps init's own (the env's reset) and a checkpoint's restore
+        instead of following them; run_chunk then runs the compiled program (or waits for it). A
+        compilation error surfaces at that run_chunk."""
+        if self._compiled_chunk is None:
+            like = self.runner_like(), jax.tree.map(_like, opponents)
+            self._compiled_chunk = _in_background("compile-chunk", lambda: self.train_chunk.lower(*like, 1).compile())
+
+    def run_chunk(self, runner: Runner, opponents, n_iters: int):
+        """train_chunk(runner, opponents, n_iters), through the program compile_chunk_ahead
+        compiled when it was called: one program for every n_iters, as train_chunk's."""
+        if self._compiled_chunk is not None:
+            return self._compiled_chunk.result()(runner, opponents, n_iters)
+        return self.train_chunk(runner, opponents, n_iters)
+
     def _train_chunk(self, runner: Runner, opponents, n_iters):
         """n_iters iterations on every device (shard_map over the mesh); metrics reduced. n_iters
         is traced (a Python int passed to train_chunk becomes an i32 scalar), so every chunk
@@ -370,16 +412,10 @@ class Trainer:
         thread, so that the compilation overlaps the first training chunks (XLA compiles with
         Python's lock released) instead of stalling the first evaluation; evaluate then runs the
         compiled program (or waits for it). A compilation error surfaces at that evaluate."""
-        if n_episodes in self._compiled_evaluations:
-            return
-        def like_of(x):  # an uncommitted array (the key) goes wherever the program runs
-            return jax.ShapeDtypeStruct(x.shape, x.dtype, sharding=x.sharding if getattr(x, "committed", False) else None)
-
-        like = jax.tree.map(like_of, (actor_params, jax.random.PRNGKey(0), opponents))
-        pool = concurrent.futures.ThreadPoolExecutor(max_workers=1, thread_name_prefix="compile-evaluate")
-        self._compiled_evaluations[n_episodes] = pool.submit(
-            lambda: self._evaluate.lower(like[0], like[1], n_episodes, like[2]).compile())
-        pool.shutdown(wait=False)
+        if n_episodes not in self._compiled_evaluations:
+            like = jax.tree.map(_like, (actor_params, jax.random.PRNGKey(0), opponents))
+            self._compiled_evaluations[n_episodes] = _in_background(
+                "compile-evaluate", lambda: self._evaluate.lower(like[0], like[1], n_episodes, like[2]).compile())
 
     def _evaluate_impl(self, actor_params, key, n_episodes: int, opponents):
         """Each device plays n_episodes / D matches per seed with its own key; means over devices."""
