@@ -121,8 +121,8 @@ class Trainer:
         self.matches = Matches(cfg.env_config(control_timestep=cfg.eval_control_timestep), self.net, opponent_net)
         self.train_chunk = jax.jit(self._train_chunk, donate_argnums=0)
         # iteration as one jitted function: _iterations' eval_shape of it and its loop body then
-        # share one trace (jit caches it by argument shapes), where tracing it twice took 8 of a
-        # 2v2 chunk's 14 s of tracing on the 2-core CPU.
+        # share one trace (jit caches it by argument shapes); tracing it twice made a 2v2 smoke
+        # chunk's trace 18-22 s instead of 11 on the 2-core CPU (RESULTS.md, thirteenth session).
         self._iteration = jax.jit(self.iteration)
         self.step = jax.jit(functools.partial(self._train_chunk, n_iters=1))
         self._evaluate = jax.jit(self._evaluate_impl, static_argnums=2)
@@ -355,14 +355,17 @@ class Trainer:
         """Compiles train_chunk for init's runner and these opponents in a background thread, so
         that the compilation overlaps init's own (the env's reset) and a checkpoint's restore
         instead of following them; run_chunk then runs the compiled program (or waits for it). A
-        compilation error surfaces at that run_chunk."""
+        compilation error surfaces at that run_chunk. Once per Trainer; the process waits for a
+        compilation still running when it exits (as for compile_evaluate_ahead)."""
         if self._compiled_chunk is None:
             like = self.runner_like(), jax.tree.map(_like, opponents)
             self._compiled_chunk = _in_background("compile-chunk", lambda: self.train_chunk.lower(*like, 1).compile())
 
     def run_chunk(self, runner: Runner, opponents, n_iters: int):
         """train_chunk(runner, opponents, n_iters), through the program compile_chunk_ahead
-        compiled when it was called: one program for every n_iters, as train_chunk's."""
+        compiled when it was called: one program for every n_iters, as train_chunk's. That program
+        takes exactly init's runner (as init, a checkpoint restored into it, or a chunk returns
+        it) and opponents shaped as those given to compile_chunk_ahead; other shapes raise."""
         if self._compiled_chunk is not None:
             return self._compiled_chunk.result()(runner, opponents, n_iters)
         return self.train_chunk(runner, opponents, n_iters)
