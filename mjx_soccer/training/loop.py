@@ -128,28 +128,26 @@ class Trainer:
         self._evaluate = jax.jit(self._evaluate_impl, static_argnums=2)
         self._compiled_evaluations: dict[int, concurrent.futures.Future] = {}  # compile_evaluate_ahead
         self._compiled_chunk: concurrent.futures.Future | None = None  # compile_chunk_ahead
-        self._runner_like: Runner | None = None
 
     # Initial state.
     def init(self, key: jax.Array) -> Runner:
         # Built directly into the mesh's shardings (on several hosts each process computes only
         # its own devices' shares).
-        like = self.runner_like()
-        runner = jax.jit(self._build, out_shardings=jax.tree.map(lambda x: x.sharding, like))(key)
+        shardings = jax.tree.map(lambda x: x.sharding, self.runner_like)
+        runner = jax.jit(self._build, out_shardings=shardings)(key)
         # Distinct device buffers for every leaf (targets start equal to the online networks), so
         # that the whole runner can be donated; placed with the shardings the chunk's outputs have,
         # so that the second chunk does not compile again.
         runner = jax.tree.map(lambda x: jnp.array(x, copy=True), runner)
-        return jax.device_put(runner, self.shardings(runner))
+        return jax.device_put(runner, shardings)
 
+    @functools.cached_property
     def runner_like(self) -> Runner:
         """What init returns, as jax.ShapeDtypeStruct leaves with their shardings (for compiling
         ahead; shapes do not depend on the key)."""
-        if self._runner_like is None:
-            shapes = jax.eval_shape(self._build, jax.random.PRNGKey(0))
-            self._runner_like = jax.tree.map(lambda x, sh: jax.ShapeDtypeStruct(x.shape, x.dtype, sharding=sh),
-                                             shapes, self.shardings(shapes))
-        return self._runner_like
+        shapes = jax.eval_shape(self._build, jax.random.PRNGKey(0))
+        return jax.tree.map(lambda x, sh: jax.ShapeDtypeStruct(x.shape, x.dtype, sharding=sh),
+                            shapes, self.shardings(shapes))
 
     def _build(self, key: jax.Array) -> Runner:
         cfg, D = self.cfg, self.num_devices
@@ -358,7 +356,7 @@ class Trainer:
         compilation error surfaces at that run_chunk. Once per Trainer; the process waits for a
         compilation still running when it exits (as for compile_evaluate_ahead)."""
         if self._compiled_chunk is None:
-            like = self.runner_like(), jax.tree.map(_like, opponents)
+            like = self.runner_like, jax.tree.map(_like, opponents)
             self._compiled_chunk = _in_background("compile-chunk", lambda: self.train_chunk.lower(*like, 1).compile())
 
     def run_chunk(self, runner: Runner, opponents, n_iters: int):
