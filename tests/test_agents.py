@@ -102,6 +102,22 @@ def test_network_shapes_and_init(n_opp, n_mates, pool):
     assert not np.allclose(np.asarray(q[0]), np.asarray(q[1]))  # independent twins
 
 
+def test_init_draws_the_same_parameters_whatever_the_process_threefry_mode():
+    # init_params always draws with the original threefry (it compiles faster); a process that
+    # sets jax_threefry_partitionable either way gets the same networks from the same key.
+    cfg = NetworkConfig(n_opponents=1)
+    key = jax.random.PRNGKey(3)
+    with jax.threefry_partitionable(True):
+        a = jax.jit(init_params, static_argnums=0)(cfg, key)
+    with jax.threefry_partitionable(False):
+        b = jax.jit(init_params, static_argnums=0)(cfg, key)
+    jax.tree.map(np.testing.assert_array_equal, a, b)
+    with jax.threefry_partitionable(True):  # the two modes draw different numbers: the test can fail
+        bits = jax.random.bits(key, (4,))
+    with jax.threefry_partitionable(False):
+        assert not np.array_equal(bits, jax.random.bits(key, (4,)))
+
+
 def test_pooled_network_ignores_opponent_order():
     cfg = NetworkConfig(n_opponents=2, n_teammates=1, pool_opponents=True)
     actor, critic = init_params(cfg, jax.random.PRNGKey(0))

@@ -137,8 +137,15 @@ class TwinCritic(nn.Module):
 
 
 def init_params(cfg: NetworkConfig, key: jax.Array):
-    """Returns (actor_params, critic_params) for one learner."""
-    k_a, k_c = jax.random.split(key)
-    obs = jnp.zeros((1, cfg.observation_size))
-    act = jnp.zeros((1, cfg.action_dim))
-    return Actor(cfg).init(k_a, obs)["params"], TwinCritic(cfg).init(k_c, obs, act)["params"]
+    """Returns (actor_params, critic_params) for one learner.
+
+    The draws use JAX's original (non-partitionable) threefry, whatever the process's
+    `jax_threefry_partitionable`: XLA compiles the initialisation of the 2v2 networks about 2.5x
+    faster with it (a 2v2 smoke Trainer's build: 13 s against 31 s on the 2-core CPU; RESULTS.md,
+    fourteenth session). The parameters are still a pure function of the key; nothing here is
+    sharded, so partitionability buys nothing."""
+    with jax.threefry_partitionable(False):
+        k_a, k_c = jax.random.split(key)
+        obs = jnp.zeros((1, cfg.observation_size))
+        act = jnp.zeros((1, cfg.action_dim))
+        return Actor(cfg).init(k_a, obs)["params"], TwinCritic(cfg).init(k_c, obs, act)["params"]
