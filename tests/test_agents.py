@@ -102,6 +102,7 @@ def test_network_shapes_and_init(n_opp, n_mates, pool):
     assert not np.allclose(np.asarray(q[0]), np.asarray(q[1]))  # independent twins
 
 
+@pytest.mark.skipif(not hasattr(jax, "threefry_partitionable"), reason="this jax has one threefry mode")
 def test_init_draws_the_same_parameters_whatever_the_process_threefry_mode():
     # init_params always draws with the original threefry (it compiles faster); a process that
     # sets jax_threefry_partitionable either way gets the same networks from the same key.

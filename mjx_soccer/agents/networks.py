@@ -9,6 +9,7 @@ and followed by element-wise min and max, so the network is invariant to the opp
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 from typing import Sequence
 
@@ -141,10 +142,11 @@ def init_params(cfg: NetworkConfig, key: jax.Array):
 
     The draws use JAX's original (non-partitionable) threefry, whatever the process's
     `jax_threefry_partitionable`: XLA compiles the initialisation of the 2v2 networks about 2.5x
-    faster with it (a 2v2 smoke Trainer's build: 13 s against 31 s on the 2-core CPU; RESULTS.md,
-    fourteenth session). The parameters are still a pure function of the key; nothing here is
-    sharded, so partitionability buys nothing."""
-    with jax.threefry_partitionable(False):
+    faster with it (a 2v2 smoke Trainer's build: 13-20 s against 31-45 s on the 2-core CPU;
+    RESULTS.md, fourteenth session). The parameters are still a pure function of the key; nothing
+    here is sharded, so partitionability buys nothing. A jax without the setting draws as it does."""
+    mode = getattr(jax, "threefry_partitionable", None)
+    with mode(False) if mode is not None else contextlib.nullcontext():
         k_a, k_c = jax.random.split(key)
         obs = jnp.zeros((1, cfg.observation_size))
         act = jnp.zeros((1, cfg.action_dim))
