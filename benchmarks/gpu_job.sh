@@ -182,6 +182,14 @@ $TR stage=2v2 opponent=shipped:1v1 control_timestep=0.1 updates_per_iter=32 tota
 python3 -m mjx_soccer.select /tmp/cur/2v2 $SEL 2>&1 | quiet >> "$J/curriculum.log"
 }
 
+startup() {  # a run's start-up and first chunk (the tenth session's 2v2 run: 31 s to the first
+  # chunk, 77 s in it; since then the chunk compiles during init, and init compiles less)
+step "2v2 with HCT against shipped:1v1, target2v2's shapes, 100 iterations (409,600 steps): start-up"
+$TR stage=2v2 opponent=shipped:1v1 control_timestep=0.1 updates_per_iter=32 total_steps=409600 \
+  run_dir=/tmp/cur/startup2v2 2>&1 | quiet >> "$J/startup.log"
+cp /tmp/cur/startup2v2/metrics.jsonl "$J/startup_metrics.jsonl"; cp /tmp/cur/startup2v2/sessions.jsonl "$J/startup_sessions.jsonl"
+}
+
 target1v1() {
 local s1=${STEPS_1V1:-16000000}
 step "1v1 against shipped:1v0 (4,096 matches, 64 x 8,192, $s1 steps), then its selection"
@@ -321,6 +329,7 @@ case "$PLAN" in
   targets) target2v2; target1v1 ;;
   target2v2) target2v2 ;;
   target1v1) target1v1 ;;
+  startup) startup ;;
   batch1v1) batch1v1 ;;
   unroll) unroll ;;
   coarse) coarse ;;
