@@ -2,15 +2,14 @@
 
 import os
 
-from mjx_soccer.runtime import configure_cpu_threads
+from mjx_soccer.runtime import add_xla_flags, configure_cpu_threads
 
 os.environ.setdefault("JAX_PLATFORMS", "cpu")
 os.environ["XLA_FLAGS"] = os.environ.get("XLA_FLAGS", "") + " --xla_force_host_platform_device_count=2"
 # Tiny programs that run once: LLVM's optimisation is most of their compile time. At level 0 a
 # cold `pytest -m "not slow"` took 14.5 min instead of 18.8 (the whole suite about the same,
 # its long rollouts running slower); RESULTS.md, fourteenth session. Set it yourself to override.
-if "--xla_backend_optimization_level" not in os.environ["XLA_FLAGS"]:
-    os.environ["XLA_FLAGS"] += " --xla_backend_optimization_level=0"
+add_xla_flags("--xla_backend_optimization_level=0")
 configure_cpu_threads()
 os.environ.setdefault("MUJOCO_GL", "disable")
 CACHE = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".jax_cache")
