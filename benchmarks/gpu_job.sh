@@ -186,8 +186,7 @@ startup() {  # a run's start-up and first chunk (the tenth session's 2v2 run: 31
   # chunk, 77 s in it; since then the chunk compiles during init, and init compiles less)
 step "2v2 with HCT against shipped:1v1, target2v2's shapes, 100 iterations (409,600 steps): start-up"
 $TR stage=2v2 opponent=shipped:1v1 control_timestep=0.1 updates_per_iter=32 total_steps=409600 \
-  run_dir=/tmp/cur/startup2v2 2>&1 | quiet >> "$J/startup.log"
-cp /tmp/cur/startup2v2/metrics.jsonl "$J/startup_metrics.jsonl"; cp /tmp/cur/startup2v2/sessions.jsonl "$J/startup_sessions.jsonl"
+  run_dir=/tmp/cur/startup2v2 2>&1 | quiet >> "$J/startup.log"  # its metrics and sessions: job.tgz
 }
 
 target1v1() {
