@@ -7,6 +7,12 @@ constraints, velocity terms, actuation, solver, integration) over a batch of mat
 kick-offs, then one full env.step (substeps plus observations, rewards, statistics, throw-in and
 auto-reset). Differences between prefixes give each stage's cost. Uses MJX's internal modules
 (mujoco.mjx._src) as they are in mujoco-mjx 3.17.0.
+
+Each prefix feeds a checksum of every floating-point field of its output back into the next
+physics step, so XLA cannot drop a stage whose results no later stage of the prefix reads (until
+2026-12-15 the checksum read only qpos, qacc and cvel: the collision and constraint stages were
+eliminated from their prefixes and their cost was counted in the solver's row). The checksum's
+own cost is the "checksum (baseline)" prefix, subtracted from the first stage.
 """
 
 from __future__ import annotations
@@ -64,13 +70,15 @@ def main(argv=None) -> int:
                 out = d
                 for _, stage in STAGES[:k]:
                     out = stage(m, out)
-                # Feed the result back so that nothing is loop-invariant.
-                bump = 1e-12 * (jnp.sum(out.qpos) + jnp.sum(out.qacc) + jnp.sum(out.cvel))
+                # Feed every output back, so that nothing is loop-invariant or dead code.
+                bump = 1e-12 * sum(jnp.sum(x) for x in jax.tree.leaves(out)
+                                   if jnp.issubdtype(x.dtype, jnp.floating))
                 return d.replace(qpos=d.qpos + bump), None
             return jax.lax.scan(body, d, None, length=args.iters)[0]
         return jax.jit(jax.vmap(run))
 
-    rows, prev = [], 0.0
+    rows, prev = [], _time(prefix(0), (models, data), args.repeats) / args.iters  # the checksum alone
+    base = prev
     for k in range(1, len(STAGES) + 1):
         t = _time(prefix(k), (models, data), args.repeats) / args.iters
         rows.append((STAGES[k - 1][0], t - prev, t))
@@ -82,8 +90,9 @@ def main(argv=None) -> int:
         return jax.lax.scan(lambda s, _: (full_step(s, actions), None), s, None, length=args.iters)[0]
 
     t_env = _time(jax.jit(env_steps), (state,), args.repeats) / args.iters
-    per_phys = prev
+    per_phys = prev - base
     print(f"\n{'stage':>32} {'us / physics step / 1k matches':>30} {'share':>7}")
+    print(f"{'checksum (baseline)':>32} {base / args.batch * 1e3 * 1e6:>30.1f} {'':>7}")
     for name, dt, _ in rows:
         print(f"{name:>32} {dt / args.batch * 1e3 * 1e6:>30.1f} {dt / per_phys:>7.1%}")
     physics = per_phys * env.cfg.n_substeps
