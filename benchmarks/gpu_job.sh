@@ -208,12 +208,12 @@ done
 
 coarse() {  # issue 2: coarser physics steps than the default 0.005 s, and fewer line-search
   # iterations (under vmap MJX's line search runs every one of them): 1/120 s (6 substeps) and
-  # ls_iterations=2 each pass every parity quantity (RESULTS.md, twelfth session); one env_sps
-  # call each, the defaults first, then in the order of what a short call should learn first (ls 2
-  # could become the default; 1/120 s stays an option)
-step "env_sps 1v1, 2v2 at 65,536 matches: defaults; ls_iterations=2; both; physics 1/120 s"
+  # ls_iterations=2 each pass every parity quantity (RESULTS.md, twelfth session; ls 2 is the
+  # default since the fifteenth, from CPU timings); one env_sps call each: the line search
+  # before (4) and now (2), then 1/120 s with each
+step "env_sps 1v1, 2v2 at 65,536 matches: ls_iterations=4; 2; physics 1/120 s with 2; with 4"
 B="python3 benchmarks/env_sps.py --scenarios 1v1,2v2 --batch-sizes 65536 --steps 40 --repeats 2 --dm-control-steps 0 --json $J/coarse.jsonl"
-for v in "" "--ls-iterations 2" "--physics-timestep 1/120 --ls-iterations 2" "--physics-timestep 1/120"; do
+for v in "--ls-iterations 4" "--ls-iterations 2" "--physics-timestep 1/120 --ls-iterations 2" "--physics-timestep 1/120 --ls-iterations 4"; do
   $B $v 2>&1 | quiet >> "$J/env_sps.log"
 done
 }

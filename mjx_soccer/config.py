@@ -97,6 +97,9 @@ class TrainConfig:
     """Experience sharing with frozen opponents (stages with opponents)."""
     control_timestep: float = 0.05
     physics_timestep: float = 0.005
+    ls_iterations: int = EnvConfig.ls_iterations
+    """Line-search iterations of the arena's solver (EnvConfig's option: 2; runs before
+    2026-12-15 used 4, and resume only with ls_iterations=4)."""
     unroll_solver: bool = False
     """The arena's constraint solver as straight-line code instead of MJX's while loop (EnvConfig's
     option of the same name; the same physics)."""
@@ -138,7 +141,7 @@ class TrainConfig:
             bad("stage", f"one of {sorted(STAGES)}")
         require_positive(self, ("num_seeds", "num_envs", "total_steps", "batch_size", "buffer_size",
                                 "iters_per_chunk", "eval_episodes", "eval_every", "checkpoint_every",
-                                "snapshot_every", "keep_checkpoints", "n_step"))
+                                "snapshot_every", "keep_checkpoints", "n_step", "ls_iterations"))
         require_positive(self, ("updates_per_iter", "random_steps", "learning_starts", "devices"), minimum=0)
         if self.lr_per_seed and len(self.lr_per_seed) != self.num_seeds:
             bad("lr_per_seed", f"one learning rate per seed: {self.num_seeds} (num_seeds)")
@@ -172,8 +175,8 @@ class TrainConfig:
     def env_config(self, **changes) -> EnvConfig:
         home, away = self.teams
         values = dict(home=home, away=away, control_timestep=self.control_timestep,
-                      physics_timestep=self.physics_timestep, reward=self.reward, time_limit=self.time_limit,
-                      unroll_solver=self.unroll_solver)
+                      physics_timestep=self.physics_timestep, ls_iterations=self.ls_iterations, reward=self.reward,
+                      time_limit=self.time_limit, unroll_solver=self.unroll_solver)
         return EnvConfig(**(values | changes))
 
     def td3_config(self) -> TD3Config:
@@ -305,8 +308,9 @@ def to_dict(cfg: TrainConfig) -> dict:
 # Settings that a saved config.json may predate, with the value the runs of that time had where
 # it is not today's default: a run directory from before n-step targets holds one-step buffers
 # (no truncated flags), so it must resume as n_step=1, or be refused for another n_step; one from
-# before flat_optimizer holds Adam's moments per parameter array.
-PREDATED = {"n_step": 1, "flat_optimizer": False}
+# before flat_optimizer holds Adam's moments per parameter array; one from before 2026-12-15
+# played an arena with 4 line-search steps.
+PREDATED = {"n_step": 1, "flat_optimizer": False, "ls_iterations": 4}
 
 
 def from_dict(values: dict) -> TrainConfig:

@@ -83,7 +83,7 @@ def test_solver_option_reaches_the_model():
     from mjx_soccer.env.config import EnvConfig
 
     default = build_model(EnvConfig(home=1, away=1)).opt
-    assert (default.solver, default.iterations, default.ls_iterations) == (mujoco.mjtSolver.mjSOL_CG, 3, 4)
+    assert (default.solver, default.iterations, default.ls_iterations) == (mujoco.mjtSolver.mjSOL_CG, 3, 2)
     newton = build_model(EnvConfig(home=1, away=1, solver="newton", solver_iterations=5, ls_iterations=3))
     assert (newton.opt.solver, newton.opt.iterations, newton.opt.ls_iterations) == (mujoco.mjtSolver.mjSOL_NEWTON, 5, 3)
 

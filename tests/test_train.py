@@ -77,6 +77,7 @@ def _tensorboard_scalars(logdir: str) -> dict[str, list[tuple[int, float]]]:
     (["lr_per_seed=fast"], "lr_per_seed='fast' is not allowed: comma-separated floats like 1e-4,3e-4"),
     (["head_sizes=32,x"], "head_sizes='32,x' is not allowed: comma-separated ints like 256,256"),
     (["n_step=0"], "n_step=0 is not allowed: a positive integer"),
+    (["ls_iterations=0"], "ls_iterations=0 is not allowed: a positive integer"),
     (["preset=smoke", "n_step=600"], "n_step=600 is not allowed: at most buffer_size / num_envs = 512"),
 ])
 def test_bad_overrides_exit_2_with_one_line(args, needle, capsys):
@@ -91,6 +92,8 @@ def test_arena_options_reach_the_env():
     env = cfg.env_config()
     assert (env.home, env.away, env.control_timestep, env.unroll_solver, env.reward) == (2, 2, 0.1, True, "sparse")
     assert parse_overrides(["stage=1v0"]).env_config().unroll_solver is False
+    assert parse_overrides(["stage=1v0"]).env_config().ls_iterations == 2
+    assert parse_overrides(["stage=1v0", "ls_iterations=4"]).env_config(control_timestep=0.05).ls_iterations == 4
     assert parse_overrides(["physics_timestep=1/120"]).env_config().n_substeps == 6  # a fraction, exactly
 
 
@@ -100,10 +103,11 @@ def test_changed_settings_refuse_to_resume(smoke_run, capsys):
     assert "gamma" in capsys.readouterr().err
 
 
-@pytest.mark.parametrize("field", ["n_step", "flat_optimizer"])
+@pytest.mark.parametrize("field", ["n_step", "flat_optimizer", "ls_iterations"])
 def test_a_run_from_before_a_setting_resumes_only_as_it_was_trained(field, smoke_run, tmp_path, capsys):
-    """A config.json written before n_step (one-step buffers, no truncated flags) or before
-    flat_optimizer (Adam's moments per array) reads as config.PREDATED, not as today's default."""
+    """A config.json written before n_step (one-step buffers, no truncated flags), before
+    flat_optimizer (Adam's moments per array) or before ls_iterations (an arena with 4 line-search
+    steps) reads as config.PREDATED, not as today's default."""
     run_dir, _ = smoke_run
     with open(os.path.join(run_dir, "config.json")) as f:
         old = json.load(f)

@@ -60,8 +60,12 @@ class EnvConfig:
     parity tests and ran 1.43-1.44x faster than Newton with 2 on an H100 (benchmarks/RESULTS.md)."""
     solver_iterations: int = 3
     """Solver iterations per physics step (CG: 2 fails parity; Newton: 2 passes, 1 diverges)."""
-    ls_iterations: int = 4
-    """Line-search iterations per solver iteration."""
+    ls_iterations: int = 2
+    """Line-search iterations per solver iteration. Under vmap MJX's line search runs all of them
+    for every match, so each costs its trial points whatever the match needs; 2 passes the parity
+    tests with 4's values to about 1 % and made the solver 1.45x and the 1v1/2v2 step 1.18-1.37x
+    faster on a 2-core CPU (benchmarks/RESULTS.md, fifteenth session). 4: the arena before
+    2026-12-15, which trained the shipped agents."""
     unroll_solver: bool = False
     """Run the solver's iterations as straight-line code instead of MJX's while loop, whose
     predicate a GPU evaluates on the host every iteration (mjx_soccer/env/physics.py). The same
