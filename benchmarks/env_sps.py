@@ -9,6 +9,13 @@ drawn on the device, auto-resets included), reports the compile time apart, then
 matches comes from XLA's memory analysis of the compiled rollout (arguments + outputs + temps).
 Where dm-control is installed, dm_control's own soccer is measured in the same run on one CPU
 core with random actions at the same control step, and the ratio is printed.
+
+    python benchmarks/env_sps.py --scenarios 2v2 --batch-sizes 256 --against nearest_contacts=false,ls_iterations=4
+
+Each --against (repeatable) is another arena, comma-separated options over the first's: all of
+them are compiled first, then timed in turn within each repeat (one call each, round after
+round), so that a machine's drift from minute to minute falls on all alike; the "x first" column
+is each one's median speed over the first's.
 """
 
 from __future__ import annotations
@@ -52,35 +59,57 @@ def make_rollout(env, steps: int):
     return jax.jit(rollout, donate_argnums=0)
 
 
-def bench_mjx(scenario: str, batch: int, steps: int, repeats: int, env_options: dict) -> dict:
-    home, away = SCENARIOS[scenario]
-    env = make(home, away, **env_options)
-    state = jax.jit(jax.vmap(env.reset))(jax.random.split(jax.random.PRNGKey(0), batch))
-    key = jax.random.PRNGKey(1)
-    rollout = make_rollout(env, steps)
-    t0 = time.perf_counter()
-    compiled = rollout.lower(state, key).compile()
-    compile_s = time.perf_counter() - t0
-    mem = compiled.memory_analysis()
-    peak = None
-    if mem is not None:
-        peak = (mem.argument_size_in_bytes + mem.output_size_in_bytes + mem.temp_size_in_bytes
-                - mem.alias_size_in_bytes)
-    state, key, bad = compiled(state, key)  # warm-up
-    jax.block_until_ready(state)
-    times, nonfinite = [], float(bad)
-    for _ in range(repeats):
+class MjxRollout:
+    """One arena's compiled rollout over `batch` matches, ready to time call by call."""
+
+    def __init__(self, scenario: str, batch: int, steps: int, env_options: dict):
+        home, away = SCENARIOS[scenario]
+        self.env = make(home, away, **env_options)
+        self.scenario, self.batch, self.steps, self.env_options = scenario, batch, steps, env_options
+        self.state = jax.jit(jax.vmap(self.env.reset))(jax.random.split(jax.random.PRNGKey(0), batch))
+        self.key = jax.random.PRNGKey(1)
+        rollout = make_rollout(self.env, steps)
         t0 = time.perf_counter()
-        state, key, bad = compiled(state, key)
-        jax.block_until_ready(state)
-        times.append(time.perf_counter() - t0)
-        nonfinite += float(bad)
-    dt = statistics.median(times)
-    sps = batch * steps / dt
-    return dict(scenario=scenario, batch=batch, steps=steps, compile_s=compile_s, seconds=dt,
-                match_sps=sps, agent_sps=sps * env.num_players,
-                mem_mb_per_1k=None if peak is None else peak / batch * 1000 / 2**20,
-                nonfinite_steps=nonfinite, **{k: v for k, v in env_options.items()})
+        self.compiled = rollout.lower(self.state, self.key).compile()
+        self.compile_s = time.perf_counter() - t0
+        mem = self.compiled.memory_analysis()
+        self.peak = None
+        if mem is not None:
+            self.peak = (mem.argument_size_in_bytes + mem.output_size_in_bytes + mem.temp_size_in_bytes
+                         - mem.alias_size_in_bytes)
+        self.times, self.nonfinite = [], 0.0
+        self.call()  # warm-up
+        self.times = []
+
+    def call(self) -> None:
+        t0 = time.perf_counter()
+        self.state, self.key, bad = self.compiled(self.state, self.key)
+        jax.block_until_ready(self.state)
+        self.times.append(time.perf_counter() - t0)
+        self.nonfinite += float(bad)
+
+    def result(self) -> dict:
+        dt = statistics.median(self.times)
+        sps = self.batch * self.steps / dt
+        return dict(scenario=self.scenario, batch=self.batch, steps=self.steps, compile_s=self.compile_s,
+                    seconds=dt, match_sps=sps, agent_sps=sps * self.env.num_players,
+                    mem_mb_per_1k=None if self.peak is None else self.peak / self.batch * 1000 / 2**20,
+                    nonfinite_steps=self.nonfinite, **self.env_options)
+
+
+def bench_mjx(scenario: str, batch: int, steps: int, repeats: int, env_options: dict,
+              against: tuple[dict, ...] = ()) -> list[dict]:
+    """The arena of env_options, then each of `against` (options over it), timed interleaved."""
+    arenas = [MjxRollout(scenario, batch, steps, env_options)]
+    arenas += [MjxRollout(scenario, batch, steps, env_options | a) for a in against]
+    for _ in range(repeats):
+        for a in arenas:
+            a.call()
+    rows = [a.result() for a in arenas]
+    for r, a in zip(rows, ({},) + tuple(against)):
+        r["against"] = ",".join(f"{k}={v}" for k, v in a.items())
+        r["x_first"] = r["match_sps"] / rows[0]["match_sps"]
+    return rows
 
 
 def bench_dm_control(scenario: str, steps: int, control_timestep: float) -> dict | None:
@@ -124,16 +153,21 @@ def main(argv=None) -> int:
     p.add_argument("--cone", default=EnvConfig.cone)
     p.add_argument("--set", action="append", default=[], metavar="OPTION=VALUE",
                    help="any other env option, e.g. --set implicit_damping=true (repeatable)")
+    p.add_argument("--against", action="append", default=[], metavar="OPTION=VALUE[,OPTION=VALUE]",
+                   help="another arena timed interleaved with the first (repeatable)")
     p.add_argument("--dm-control-steps", type=int, default=200, help="0 skips dm_control")
     p.add_argument("--json", default=None, help="append one JSON line per measurement here")
     args = p.parse_args(argv)
     env_options = dict(control_timestep=args.control_timestep, physics_timestep=args.physics_timestep,
                        solver_iterations=args.solver_iterations, ls_iterations=args.ls_iterations,
                        cone=args.cone)
-    for item in args.set:
+    against = [{} for _ in args.against]
+    items = [(env_options, item) for item in args.set]
+    items += [(a, item) for a, spec in zip(against, args.against) for item in spec.split(",") if item]
+    for options, item in items:
         name, _, value = item.partition("=")
         try:
-            env_options[name] = _parse_option(name, value)
+            options[name] = _parse_option(name, value)
         except ValueError as e:
             print(f"error: {e}", file=sys.stderr)
             return 2
@@ -154,18 +188,20 @@ def main(argv=None) -> int:
             rows.append(ref)
             _emit(args.json, ref)
         for b in batches:
-            r = bench_mjx(s, b, args.steps, args.repeats, env_options)
-            r["engine"] = f"mjx ({device.platform})"
-            r["ratio_vs_dm_control"] = None if ref is None else r["match_sps"] / ref["match_sps"]
-            rows.append(r)
-            _emit(args.json, r)
+            for r in bench_mjx(s, b, args.steps, args.repeats, env_options, tuple(against)):
+                r["engine"] = f"mjx ({device.platform})"
+                r["ratio_vs_dm_control"] = None if ref is None else r["match_sps"] / ref["match_sps"]
+                rows.append(r)
+                _emit(args.json, r)
     print(f"\n{'scenario':>8} {'engine':>24} {'batch':>7} {'compile s':>9} {'match-steps/s':>14} "
-          f"{'agent-steps/s':>14} {'MiB/1k':>8} {'x dm_control':>12} {'nonfinite':>9}")
+          f"{'agent-steps/s':>14} {'MiB/1k':>8} {'x dm_control':>12} {'nonfinite':>9}"
+          + (f" {'x first':>7}  against" if against else ""))
     for r in rows:
         print(f"{r['scenario']:>8} {r['engine']:>24} {r.get('batch', 1):>7} {r.get('compile_s', 0):>9.1f} "
               f"{r['match_sps']:>14,.0f} {r['agent_sps']:>14,.0f} "
               f"{_fmt(r.get('mem_mb_per_1k')):>8} {_fmt(r.get('ratio_vs_dm_control')):>12} "
-              f"{_fmt(r.get('nonfinite_steps')):>9}")
+              f"{_fmt(r.get('nonfinite_steps')):>9}"
+              + (f" {r['x_first']:>7.2f}  {r['against'] or '(the first)'}" if against and "x_first" in r else ""))
     return 0
 
 

@@ -206,15 +206,16 @@ for bu in "8192 64" "16384 32" "32768 16"; do
 done
 }
 
-coarse() {  # issue 2: coarser physics steps than the default 0.005 s, and fewer line-search
-  # iterations (under vmap MJX's line search runs every one of them): 1/120 s (6 substeps) and
-  # ls_iterations=2 each pass every parity quantity (RESULTS.md, twelfth session; ls 2 is the
-  # default since the fifteenth, from CPU timings); one env_sps call each: the line search
-  # before (4) and now (2), then 1/120 s with each
-step "env_sps 1v1, 2v2 at 65,536 matches: ls_iterations=4; 2; physics 1/120 s with 2; with 4"
-B="python3 benchmarks/env_sps.py --scenarios 1v1,2v2 --batch-sizes 65536 --steps 40 --repeats 2 --dm-control-steps 0 --json $J/coarse.jsonl"
-for v in "--ls-iterations 4" "--ls-iterations 2" "--physics-timestep 1/120 --ls-iterations 2" "--physics-timestep 1/120 --ls-iterations 4"; do
-  $B $v 2>&1 | quiet >> "$J/env_sps.log"
+coarse() {  # issue 2: the fifteenth session's two exact-physics levers (a line search of 2 steps, the
+  # ball's contacts with the nearest post and arm only; both the default since then, from CPU
+  # timings), then the 1/120 s physics step (6 substeps; passes every parity quantity); one
+  # env_sps call per scenario timing, interleaved: the default, the arena before both levers,
+  # each lever alone, 1/120 s
+step "env_sps 1v1, 2v2 at 65,536 matches: defaults against before (ls 4, every contact), ls 4, every contact, physics 1/120 s"
+for sc in 2v2 1v1; do
+  python3 benchmarks/env_sps.py --scenarios $sc --batch-sizes 65536 --steps 40 --repeats 3 --dm-control-steps 0 \
+    --json $J/coarse.jsonl --against ls_iterations=4,nearest_contacts=false --against ls_iterations=4 \
+    --against nearest_contacts=false --against physics_timestep=1/120 2>&1 | quiet >> "$J/env_sps.log"
 done
 }
 

@@ -72,9 +72,12 @@ def _number(cell: str) -> float:
 @pytest.mark.slow
 def test_every_benchmark_runs_at_tiny_sizes(capsys, tmp_path):
     assert env_sps.main(["--scenarios", "1v1", "--batch-sizes", "4", "--steps", "5", "--repeats", "1",
-                         "--dm-control-steps", "0", "--json", str(tmp_path / "env.jsonl")]) == 0
-    row = json.loads((tmp_path / "env.jsonl").read_text().splitlines()[-1])
-    assert row["scenario"] == "1v1" and row["batch"] == 4 and row["match_sps"] > 0
+                         "--dm-control-steps", "0", "--json", str(tmp_path / "env.jsonl"),
+                         "--against", "nearest_contacts=false,ls_iterations=4"]) == 0
+    first, other = [json.loads(line) for line in (tmp_path / "env.jsonl").read_text().splitlines()[-2:]]
+    assert first["scenario"] == "1v1" and first["batch"] == 4 and first["match_sps"] > 0 and first["x_first"] == 1.0
+    assert other["against"] == "nearest_contacts=False,ls_iterations=4" and other["ls_iterations"] == 4
+    assert other["x_first"] == other["match_sps"] / first["match_sps"]
     capsys.readouterr()
     assert env_profile.main(["--scenario", "1v0", "--batch", "4", "--iters", "2", "--repeats", "1"]) == 0
     out = capsys.readouterr().out
@@ -97,3 +100,9 @@ def test_every_benchmark_runs_at_tiny_sizes(capsys, tmp_path):
     assert re.search(r"first call \(unordered\): [0-9.]+ s", out)
     imbalance = re.search(r"2 slots per pairing; .* imbalance ([0-9.]+)", out)  # ceil(8 / 3) > 2 episodes
     assert imbalance and float(imbalance.group(1)) >= 1.0, out
+
+
+def test_env_sps_names_a_bad_arena_option(capsys):
+    assert env_sps.main(["--against", "ls_iterations=2,colour=red", "--dm-control-steps", "0"]) == 2
+    err = capsys.readouterr().err
+    assert "env option 'colour' is not allowed" in err and "\n" == err[-1] and err.count("\n") == 1

@@ -295,6 +295,57 @@ def _assert_same_obs(a, b, atol):
     assert diff.max() <= atol, (diff.max(), np.unravel_index(diff.argmax(), diff.shape))
 
 
+def _play(c, setup, action, steps):
+    """Ball positions [steps, 3] and the walkers' root positions [steps, A, 2] under a fixed action."""
+    s, lay = placed(c, setup), c.env.layout
+    balls, walkers = [], []
+    for _ in range(steps):
+        s = c.step(s, jnp.asarray(action, jnp.float32))
+        q = np.asarray(s.data.qpos)
+        balls.append(q[lay.ball_qpos:lay.ball_qpos + 3])
+        walkers.append(q[lay.root_qpos[:, :2]])
+    return np.array(balls), np.array(walkers)
+
+
+@pytest.mark.parametrize("sx,sy", [(1, 1), (1, -1), (-1, 1), (-1, -1)])
+def test_the_stand_in_post_plays_every_goalpost(compiled, sx, sy):
+    """nearest_contacts: a ball rolled along the goal line into any of the four posts is stopped by
+    the stand-in post as by that post with all four colliding: the same ball path to 1 mm over
+    the 1 s of roll and impact. (The resting contact that follows turns the rounding of the
+    solver's sums over fewer constraint rows into tenths of a millimetre and then millimetres, as
+    in test_mirror_symmetry.)"""
+    near, every = compiled(1, 1), compiled(1, 1, nearest_contacts=False)
+    assert near.env.mj_model.npair == every.env.mj_model.npair - 3 - 2  # 3 posts and 2 arms fewer
+    px = PITCH[0] - 2 * arena.GOAL_HALF_DEPTH
+    py = arena.GOAL_WIDTH_RATIO * PITCH[1]
+    setup = Setup(((0.0, -8.0, 0.0), (0.0, 8.0, math.pi)), (sx * (px - 0.2), sy * (py - 2.5), 0.35),
+                  ball_vel=(0.0, sy * 6.0, 0.0))
+    action = np.zeros((2, 2))
+    (b1, w1), (b2, w2) = _play(near, setup, action, 20), _play(every, setup, action, 20)
+    reach = arena.BALL_RADIUS + arena.goal_post_radius(PITCH[1])
+    assert np.all(sy * b2[:, 1] < py) and np.hypot(0.2, py - sy * b2[-1, 1]) < reach + 0.01  # stopped at it
+    np.testing.assert_allclose(b1, b2, atol=1e-3)
+    np.testing.assert_allclose(w1, w2, atol=1e-3)
+
+
+@pytest.mark.parametrize("side", [1, -1])
+def test_the_stand_in_arm_plays_both_arms(compiled, side):
+    """nearest_contacts: a spinning walker sweeps a ball beside it with the stand-in arm as with
+    both arms colliding: the same ball and walker paths to 0.1 mm through the sweep (0.7 s),
+    turning either way, and one of the two turns moves the ball (so arm contacts are compared,
+    not a ball at rest). Later the shell's ground contact turns rounding into millimetres."""
+    near, every = compiled(1, 1), compiled(1, 1, nearest_contacts=False)
+    setup = Setup(((0.0, 0.0, 0.0), (0.0, 8.0, math.pi)), (0.55, side * 0.75, 0.35))
+    moved = []
+    for steer in (1.0, -1.0):
+        action = np.array([[0.3, steer], [0.0, 0.0]])
+        (b1, w1), (b2, w2) = _play(near, setup, action, 14), _play(every, setup, action, 14)
+        np.testing.assert_allclose(b1, b2, atol=1e-4)
+        np.testing.assert_allclose(w1, w2, atol=1e-4)
+        moved.append(float(np.linalg.norm(b2[-1, :2] - np.array(setup.ball[:2]))))
+    assert max(moved) > 0.3, moved
+
+
 @pytest.mark.parametrize("home,away", [(1, 1), (2, 2)])
 def test_mirror_symmetry(compiled, home, away):
     """Swap the teams and rotate the field by pi: observations and rewards swap.

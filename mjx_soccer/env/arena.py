@@ -9,7 +9,11 @@ Speed choices, each covered by the parity tests (tests/test_parity.py):
   friction sets the turn rate), ball-shell and ball-arms, ball-goalposts;
 * the pitch walls are limits on the walkers' root slide joints (the ball never reaches a wall:
   it is thrown in as soon as it leaves the field, 5.3 m before the wall);
-* with the paper's 2-D action the kick slide joint (which then rests on its limit) is welded.
+* with the paper's 2-D action the kick slide joint (which then rests on its limit) is welded;
+* with `nearest_contacts` (the default) the ball collides with one invisible stand-in post, placed
+  on the goalpost nearest the ball, and one invisible stand-in arm per walker, placed on the arm
+  on the ball's side, instead of four posts and two arms each: `SoccerEnv.match_model` places
+  them at the start of every control step (tests/test_env.py checks the game is the same).
 
 The pitch size is drawn per match, so the goalposts' positions and sizes and the root-joint
 ranges are set per match by `match_geometry` (the model holds them for the largest pitch).
@@ -54,7 +58,15 @@ def goal_post_radius(width: float) -> float:
     return GOALPOST_RELATIVE_SIZE * (2 * GOAL_HALF_DEPTH + GOAL_WIDTH_RATIO * width) / 3.0
 
 
+PROXY_RGBA = "0 0 0 0"  # stand-in contact geoms are invisible: the real ones are drawn
+PROXY_GROUP = 4  # and in a group that MuJoCo's viewers hide by default
+
+
 def _walker_xml(name: str, cfg: EnvConfig, rgba: str, x_range: float, y_range: float) -> str:
+    proxy = ""
+    if cfg.nearest_contacts:  # massless; match_model puts it on arm_l's or arm_r's place
+        proxy = (f'\n          <geom name="{name}/arm_proxy" type="capsule" fromto="0 .35 -.7 .03 .8 -.7" '
+                 f'size=".1" mass="0" rgba="{PROXY_RGBA}" group="{PROXY_GROUP}"/>')
     kick = ""
     if cfg.action_dim == 3:
         kick = (f'<joint name="{name}/kick" type="slide" axis="0 0 -1" damping="100" limited="true" '
@@ -76,7 +88,7 @@ def _walker_xml(name: str, cfg: EnvConfig, rgba: str, x_range: float, y_range: f
         <body name="{name}/torso" pos="0 0 0.05">
           {kick}
           <geom name="{name}/arm_l" type="capsule" fromto="0 .35 -.7 .03 .8 -.7" size=".1" density="10" rgba="{rgba}"/>
-          <geom name="{name}/arm_r" type="capsule" fromto="0 -.35 -.7 .03 -.8 -.7" size=".1" density="10" rgba="{rgba}"/>
+          <geom name="{name}/arm_r" type="capsule" fromto="0 -.35 -.7 .03 -.8 -.7" size=".1" density="10" rgba="{rgba}"/>{proxy}
           <body name="{name}/ball" pos="0 0 -0.7">
             <joint name="{name}/roll" type="hinge" axis="0 1 0" damping="2"/>
             <geom name="{name}/shell" type="sphere" size="{SHELL_RADIUS}" density="100" rgba="{rgba}"/>
@@ -96,17 +108,23 @@ def build_mjcf(cfg: EnvConfig) -> str:
         _walker_xml(n, cfg, "0.2 0.2 1 1" if n.startswith("home") else "1 0.2 0.2 1",
                     max_len - SHELL_RADIUS, max_wid - SHELL_RADIUS) for n in names)
     post_r = goal_post_radius(max_wid)
-    posts = []
+    posts, posts_xyz = [], []
     for goal, sx in (("home_goal", -1), ("away_goal", 1)):
         for side, sy in (("left_post", 1), ("right_post", -1)):
             pos = (sx * (max_len - 2 * GOAL_HALF_DEPTH), sy * GOAL_WIDTH_RATIO * max_wid, GOAL_HALF_HEIGHT)
+            posts_xyz.append(f"{pos[0]} {pos[1]} {pos[2]}")
             posts.append(f'<geom name="{goal}/{side}" type="capsule" pos="{pos[0]} {pos[1]} {pos[2]}" '
                          f'size="{post_r} {GOAL_HALF_HEIGHT}" rgba="1 1 1 1"/>')
+    all_posts = ("home_goal/left_post", "home_goal/right_post", "away_goal/left_post", "away_goal/right_post")
+    if cfg.nearest_contacts:
+        posts.append(f'<geom name="post_proxy" type="capsule" pos="{posts_xyz[0]}" size="{post_r} {GOAL_HALF_HEIGHT}" '
+                     f'rgba="{PROXY_RGBA}" group="{PROXY_GROUP}"/>')
     ball_condim = 6 if cfg.full_ball_condim else 3
     pairs = ['<pair geom1="ball" geom2="ground" condim="6" friction="%s" solref="0.02 1"/>' % _BALL_FRICTION]
-    for p in ("home_goal/left_post", "home_goal/right_post", "away_goal/left_post", "away_goal/right_post"):
+    for p in ("post_proxy",) if cfg.nearest_contacts else all_posts:
         pairs.append(f'<pair geom1="ball" geom2="{p}" condim="{ball_condim}" friction="{_BALL_FRICTION}" solref="0.02 1"/>')
-    ball_parts = ("shell", "arm_l", "arm_r") + (("head",) if cfg.ball_head_contacts else ())
+    arms = ("arm_proxy",) if cfg.nearest_contacts else ("arm_l", "arm_r")
+    ball_parts = ("shell",) + arms + (("head",) if cfg.ball_head_contacts else ())
     for n in names:
         pairs.append(f'<pair geom1="{n}/shell" geom2="ground" condim="4" friction="{_SHELL_GROUND_FRICTION}"/>')
         for part in ball_parts:
@@ -178,6 +196,12 @@ class ArenaLayout:
     root_y_joints: np.ndarray  # i32[A]
     geom_player: np.ndarray  # i32[ngeom]: the player owning each geom, -1 for none
     others: np.ndarray  # i32[A, A-1]: for each player, opponents then teammates
+    # nearest_contacts (else -1 and empty): the stand-in post, each walker's stand-in arm, its two
+    # arms (left, right), and the arms' centres in the player's frame (x along its heading)
+    post_proxy: int
+    arm_proxies: np.ndarray  # i32[A]
+    arms: np.ndarray  # i32[A, 2]
+    arm_centres: np.ndarray  # f32[2, 2]
 
     def __hash__(self):  # the layout is derived from the (hashable) config it is built for
         return id(self)
@@ -196,9 +220,17 @@ def make_layout(cfg: EnvConfig, model: mujoco.MjModel) -> ArenaLayout:
     steer = np.array([jid(f"{n}/steer") for n in names], dtype=np.int32)
     ball = jid("ball")
     geom_player = np.full(model.ngeom, -1, dtype=np.int32)
+    parts = ("head", "arm_l", "arm_r", "shell", "eye_l", "eye_r") + (("arm_proxy",) if cfg.nearest_contacts else ())
     for i, n in enumerate(names):
-        for part in ("head", "arm_l", "arm_r", "shell", "eye_l", "eye_r"):
+        for part in parts:
             geom_player[gid(f"{n}/{part}")] = i
+    arms = np.array([[gid(f"{n}/arm_l"), gid(f"{n}/arm_r")] for n in names], dtype=np.int32)
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)  # qpos0: walker 0's root at its body origin, heading HEAD_BODY_YAW - q_steer
+    yaw = HEAD_BODY_YAW - data.qpos[model.jnt_qposadr[steer[0]]]
+    rot = np.array([[np.cos(yaw), np.sin(yaw)], [-np.sin(yaw), np.cos(yaw)]])  # world -> player frame
+    root_xy = data.xpos[model.jnt_bodyid[root[0, 0]]][:2]
+    arm_centres = np.stack([rot @ (data.geom_xpos[g][:2] - root_xy) for g in arms[0]]).astype(np.float32)
     team = np.array([0] * cfg.home + [1] * cfg.away, dtype=np.int32)
     others = []
     for i in range(cfg.num_players):
@@ -220,6 +252,10 @@ def make_layout(cfg: EnvConfig, model: mujoco.MjModel) -> ArenaLayout:
         root_y_joints=root[:, 1],
         geom_player=geom_player,
         others=np.array(others, dtype=np.int32).reshape(cfg.num_players, cfg.num_players - 1),
+        post_proxy=gid("post_proxy") if cfg.nearest_contacts else -1,
+        arm_proxies=np.array([gid(f"{n}/arm_proxy") for n in names] if cfg.nearest_contacts else [], dtype=np.int32),
+        arms=arms,
+        arm_centres=arm_centres,
     )
 
 

@@ -92,8 +92,11 @@ class SoccerEnv:
         return self.layout.team
 
     # Per-match geometry.
-    def match_model(self, pitch: jax.Array) -> mjx.Model:
-        """The MJX model with goalposts and walker bounds placed for a pitch of half-extents pitch."""
+    def match_model(self, pitch: jax.Array, qpos: jax.Array | None = None) -> mjx.Model:
+        """The MJX model with goalposts and walker bounds placed for a pitch of half-extents pitch,
+        and (nearest_contacts) the stand-in post and arms placed for the ball and walkers of qpos:
+        on the goalpost nearest the ball and on each walker's arm on the ball's side (without qpos:
+        the first post and the left arms)."""
         m, lay = self.mjx_model, self.layout
         length, width = pitch[0], pitch[1]
         px = length - 2 * arena.GOAL_HALF_DEPTH
@@ -106,11 +109,26 @@ class SoccerEnv:
         yr = width - arena.SHELL_RADIUS
         jnt_range = m.jnt_range.at[lay.root_x_joints].set(jnp.stack([-xr, xr]))
         jnt_range = jnt_range.at[lay.root_y_joints].set(jnp.stack([-yr, yr]))
-        return m.replace(
-            geom_pos=m.geom_pos.at[lay.post_geoms].set(post_pos),
-            geom_size=m.geom_size.at[lay.post_geoms].set(post_size),
-            jnt_range=jnt_range,
-        )
+        geom_pos = m.geom_pos.at[lay.post_geoms].set(post_pos)
+        geom_size = m.geom_size.at[lay.post_geoms].set(post_size)
+        geom_quat = m.geom_quat
+        if self.cfg.nearest_contacts:
+            post, left = jnp.zeros((), jnp.int32), jnp.ones(self.num_players, bool)
+            if qpos is not None:
+                ball = qpos[lay.ball_qpos:lay.ball_qpos + 2]
+                post = jnp.argmin(jnp.sum((post_pos[:, :2] - ball) ** 2, axis=-1))
+                k = obs_lib.kinematics(lay, qpos, jnp.zeros(m.nv), jnp.zeros(m.nv))
+                c, s = jnp.cos(k.yaw), jnp.sin(k.yaw)
+                rel = ball - k.pos  # [A, 2] in the world; then in each player's frame
+                local = jnp.stack([c * rel[:, 0] + s * rel[:, 1], -s * rel[:, 0] + c * rel[:, 1]], -1)
+                gap = jnp.sum((local[:, None] - jnp.asarray(lay.arm_centres)) ** 2, axis=-1)  # [A, 2]
+                left = gap[:, 0] <= gap[:, 1]
+            geom_pos = geom_pos.at[lay.post_proxy].set(post_pos[post])
+            geom_size = geom_size.at[lay.post_proxy].set(post_size[0])
+            arm = jnp.where(left, lay.arms[:, 0], lay.arms[:, 1])
+            geom_pos = geom_pos.at[lay.arm_proxies].set(m.geom_pos[arm])
+            geom_quat = geom_quat.at[lay.arm_proxies].set(m.geom_quat[arm])
+        return m.replace(geom_pos=geom_pos, geom_size=geom_size, geom_quat=geom_quat, jnt_range=jnt_range)
 
     # Reset.
     def _kickoff(self, key: jax.Array) -> tuple[jax.Array, jax.Array]:
@@ -257,7 +275,7 @@ class SoccerEnv:
         data, thrown = self._throw_in(k_throw, state.data, state.pitch)
         last_hit = jnp.where(thrown, -1, state.last_hit)
         data = data.replace(ctrl=self._ctrl(actions))
-        data, scored, first = self.physics_step(self.match_model(state.pitch), data, state.pitch)
+        data, scored, first = self.physics_step(self.match_model(state.pitch, data.qpos), data, state.pitch)
 
         finite = jnp.all(jnp.isfinite(data.qpos)) & jnp.all(jnp.isfinite(data.qvel))
         k = obs_lib.kinematics(lay, data.qpos, data.qvel, data.qacc)
