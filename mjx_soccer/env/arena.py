@@ -13,10 +13,10 @@ Speed choices, each covered by the parity tests (tests/test_parity.py):
 * with `nearest_contacts` (the default) the ball collides with one invisible stand-in post, placed
   on the goalpost nearest the ball, and one invisible stand-in arm per walker, placed on the arm
   on the ball's side, instead of four posts and two arms each: `SoccerEnv.match_model` places
-  them at the start of every control step (tests/test_env.py checks the game is the same).
+  them at every physics substep (tests/test_env.py checks the game is the same).
 
 The pitch size is drawn per match, so the goalposts' positions and sizes and the root-joint
-ranges are set per match by `match_geometry` (the model holds them for the largest pitch).
+ranges are set per match by `SoccerEnv.match_model` (the model holds them for the largest pitch).
 """
 
 from __future__ import annotations
@@ -196,8 +196,8 @@ class ArenaLayout:
     root_y_joints: np.ndarray  # i32[A]
     geom_player: np.ndarray  # i32[ngeom]: the player owning each geom, -1 for none
     others: np.ndarray  # i32[A, A-1]: for each player, opponents then teammates
-    # nearest_contacts (else -1 and empty): the stand-in post, each walker's stand-in arm, its two
-    # arms (left, right), and the arms' centres in the player's frame (x along its heading)
+    # The stand-in post and each walker's stand-in arm (nearest_contacts; else -1 and empty), each
+    # walker's two arms (left, right), and the arms' centres in the player's frame (x: heading)
     post_proxy: int
     arm_proxies: np.ndarray  # i32[A]
     arms: np.ndarray  # i32[A, 2]

@@ -57,10 +57,10 @@ class EnvConfig:
     """Give ball-walker and ball-post contacts dm_control's condim 6 instead of 3."""
     nearest_contacts: bool = True
     """Collide the ball with one goalpost, the one nearest the ball, and with one arm per walker,
-    the one on the ball's side, chosen at the start of every control step (the geoms move between
-    steps, the posts' and arms' own geoms stay for rendering): within one control step the ball
-    cannot reach another post (they are metres apart) or the walker's other arm (the shell lies
-    between them), so the game is the same (tests/test_env.py) with fewer constraint rows: 21 of
+    the one on the ball's side, chosen at every physics substep (stand-in geoms that move; the
+    posts' and arms' own geoms stay for rendering): within one substep the ball cannot reach
+    another post (they are metres apart) or the walker's other arm (about 1.3 m around the shell),
+    so the game is the same (tests/test_env.py) with fewer constraint rows: 21 of
     33 (1v0), 33 of 48 (1v1), 57 of 78 (2v2). 1.32x (1v1) and 1.18x (2v2) the match-steps/s on a
     2-core CPU (benchmarks/RESULTS.md, fifteenth session). False: a ball-post pair per post and a
     ball-arm pair per arm, the arena before 2026-12-15."""

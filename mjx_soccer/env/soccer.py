@@ -250,11 +250,15 @@ class SoccerEnv:
         players = jnp.arange(self.num_players)
         return jnp.any(active[None, :] & (owner[None, :] == players[:, None]), axis=1)
 
-    def physics_step(self, model: mjx.Model, data: mjx.Data, pitch: jax.Array):
-        """Runs the substeps of one control step. Returns (data, scored i32, first_touch i32)."""
+    def physics_step(self, data: mjx.Data, pitch: jax.Array):
+        """Runs the substeps of one control step. Returns (data, scored i32, first_touch i32).
+
+        Each substep plays match_model(pitch, qpos): with nearest_contacts the stand-in post and
+        arms are placed for that substep's positions (in 5 ms the ball moves millimetres)."""
 
         def substep(carry, _):
             d, scored, first = carry
+            model = self.match_model(pitch, d.qpos if self.cfg.nearest_contacts else None)
             d = physics.step(model, d, self.cfg.unroll_solver)
             b = self.layout.ball_qpos
             goal = self._goal(d.qpos[b:b + 3], pitch)
@@ -275,7 +279,7 @@ class SoccerEnv:
         data, thrown = self._throw_in(k_throw, state.data, state.pitch)
         last_hit = jnp.where(thrown, -1, state.last_hit)
         data = data.replace(ctrl=self._ctrl(actions))
-        data, scored, first = self.physics_step(self.match_model(state.pitch, data.qpos), data, state.pitch)
+        data, scored, first = self.physics_step(data, state.pitch)
 
         finite = jnp.all(jnp.isfinite(data.qpos)) & jnp.all(jnp.isfinite(data.qvel))
         k = obs_lib.kinematics(lay, data.qpos, data.qvel, data.qacc)
