@@ -7,6 +7,7 @@ import os
 import re
 import sys
 
+import numpy as np
 import pytest
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -81,8 +82,13 @@ def test_every_benchmark_runs_at_tiny_sizes(capsys, tmp_path):
     capsys.readouterr()
     assert env_profile.main(["--scenario", "1v0", "--batch", "4", "--iters", "2", "--repeats", "1"]) == 0
     out = capsys.readouterr().out
-    solver = [line for line in out.splitlines() if line.split()[:1] == ["solver"]]
-    assert len(solver) == 1 and _number(solver[0].split()[1]) > 0, out  # us per physics step per 1k matches
+    # Each stage's row (us per physics step per 1k matches, a difference of two timings: at this
+    # size any one of them may come out negative), then the whole physics step, which may not.
+    stages = {line.rsplit(None, 2)[0].strip(): line.split() for line in out.splitlines()
+              if line.strip().startswith(tuple(name for name, _ in env_profile.STAGES))}
+    assert set(stages) == {name for name, _ in env_profile.STAGES}, out
+    assert all(np.isfinite(_number(row[-2])) for row in stages.values()), out
+    assert _number(out.split("one physics step (sum)")[1].split()[0]) > 0, out
     assert _number(out.split("env.step match-steps/s")[1].split()[0]) > 0
     tiny = ["--num-envs", "8", "--batch-size", "16", "--updates", "2", "--iters", "2", "--repeats", "1"]
     assert train_sps.main(["--stages", "1v1", *tiny, "--buffer-size", "1000"]) == 0
