@@ -37,7 +37,7 @@ def bench_stage(stage, args) -> dict:
         jax.block_until_ready(state["runner"])
 
     compile_s, dt = timed(chunk, args.repeats)
-    env_only = bench_mjx(stage, args.num_envs, args.iters, args.repeats, {})
+    env_only = bench_mjx(stage, args.num_envs, args.iters, args.repeats, {})[0]  # the arena alone
     steps = args.iters * cfg.num_envs * cfg.num_seeds
     return dict(stage=stage, num_envs=cfg.num_envs, batch=cfg.batch_size, updates_per_iter=cfg.updates_per_iter,
                 reuse=cfg.sample_reuse, compile_s=compile_s, env_sps=steps / dt,
