@@ -90,7 +90,7 @@ def polar_velocity(v: jax.Array) -> jax.Array:
     return jnp.stack([mag, _angle(v)], axis=-1)
 
 
-def _to_frame(v: jax.Array, yaw: jax.Array) -> jax.Array:
+def to_frame(v: jax.Array, yaw: jax.Array) -> jax.Array:
     """Rotates world vectors v[..., 2] into a frame of heading yaw (broadcast)."""
     c, s = jnp.cos(yaw), jnp.sin(yaw)
     return jnp.stack([c * v[..., 0] + s * v[..., 1], -s * v[..., 0] + c * v[..., 1]], axis=-1)
@@ -114,7 +114,7 @@ def observe(layout: ArenaLayout, k: Kinematics, pitch: jax.Array, kickable_ever:
         yaw = k.yaw[i]
         team = layout.team[i]
         opp_goal, own_goal = goals[1 - team], goals[team]
-        ego = lambda v: _to_frame(v, yaw)  # noqa: E731
+        ego = lambda v: to_frame(v, yaw)  # noqa: E731
         ball_vel = ego(_relative_velocity(k, i, ball, k.ball_vel[:2]))
         to_opp = ego(opp_goal - ball)
         proj = jnp.dot(ball_vel, to_opp) / (jnp.linalg.norm(to_opp) + 1e-6)

@@ -118,9 +118,7 @@ class SoccerEnv:
                 ball = qpos[lay.ball_qpos:lay.ball_qpos + 2]
                 post = jnp.argmin(jnp.sum((post_pos[:, :2] - ball) ** 2, axis=-1))
                 k = obs_lib.kinematics(lay, qpos, jnp.zeros(m.nv), jnp.zeros(m.nv))
-                c, s = jnp.cos(k.yaw), jnp.sin(k.yaw)
-                rel = ball - k.pos  # [A, 2] in the world; then in each player's frame
-                local = jnp.stack([c * rel[:, 0] + s * rel[:, 1], -s * rel[:, 0] + c * rel[:, 1]], -1)
+                local = obs_lib.to_frame(ball - k.pos, k.yaw)  # [A, 2]: the ball in each player's frame
                 gap = jnp.sum((local[:, None] - jnp.asarray(lay.arm_centres)) ** 2, axis=-1)  # [A, 2]
                 left = gap[:, 0] <= gap[:, 1]
             geom_pos = geom_pos.at[lay.post_proxy].set(post_pos[post])
