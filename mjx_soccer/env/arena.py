@@ -12,7 +12,7 @@ Speed choices, each covered by the parity tests (tests/test_parity.py):
 * with the paper's 2-D action the kick slide joint (which then rests on its limit) is welded;
 * with `nearest_contacts` (the default) the ball collides with one invisible stand-in post, placed
   on the goalpost nearest the ball, and one invisible stand-in arm per walker, placed on the arm
-  on the ball's side, instead of four posts and two arms each: `SoccerEnv.match_model` places
+  on the ball's side, instead of four posts and two arms each: `SoccerEnv.place_stand_ins` places
   them at every physics substep (tests/test_env.py checks the game is the same).
 
 The pitch size is drawn per match, so the goalposts' positions and sizes and the root-joint
@@ -64,7 +64,7 @@ PROXY_GROUP = 4  # and in a group that MuJoCo's viewers hide by default
 
 def _walker_xml(name: str, cfg: EnvConfig, rgba: str, x_range: float, y_range: float) -> str:
     proxy = ""
-    if cfg.nearest_contacts:  # massless; match_model puts it on arm_l's or arm_r's place
+    if cfg.nearest_contacts:  # massless; place_stand_ins puts it on arm_l's or arm_r's place
         proxy = (f'\n          <geom name="{name}/arm_proxy" type="capsule" fromto="0 .35 -.7 .03 .8 -.7" '
                  f'size=".1" mass="0" rgba="{PROXY_RGBA}" group="{PROXY_GROUP}"/>')
     kick = ""

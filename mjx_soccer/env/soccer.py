@@ -94,9 +94,7 @@ class SoccerEnv:
     # Per-match geometry.
     def match_model(self, pitch: jax.Array, qpos: jax.Array | None = None) -> mjx.Model:
         """The MJX model with goalposts and walker bounds placed for a pitch of half-extents pitch,
-        and (nearest_contacts) the stand-in post and arms placed for the ball and walkers of qpos:
-        on the goalpost nearest the ball and on each walker's arm on the ball's side (without qpos:
-        the first post and the left arms)."""
+        and (nearest_contacts) the stand-ins placed for qpos by place_stand_ins."""
         m, lay = self.mjx_model, self.layout
         length, width = pitch[0], pitch[1]
         px = length - 2 * arena.GOAL_HALF_DEPTH
@@ -109,24 +107,30 @@ class SoccerEnv:
         yr = width - arena.SHELL_RADIUS
         jnt_range = m.jnt_range.at[lay.root_x_joints].set(jnp.stack([-xr, xr]))
         jnt_range = jnt_range.at[lay.root_y_joints].set(jnp.stack([-yr, yr]))
-        geom_pos = m.geom_pos.at[lay.post_geoms].set(post_pos)
         geom_size = m.geom_size.at[lay.post_geoms].set(post_size)
-        geom_quat = m.geom_quat
         if self.cfg.nearest_contacts:
-            post, left = jnp.zeros((), jnp.int32), jnp.ones(self.num_players, bool)
-            if qpos is not None:
-                ball = qpos[lay.ball_qpos:lay.ball_qpos + 2]
-                post = jnp.argmin(jnp.sum((post_pos[:, :2] - ball) ** 2, axis=-1))
-                k = obs_lib.kinematics(lay, qpos, jnp.zeros(m.nv), jnp.zeros(m.nv))
-                local = obs_lib.to_frame(ball - k.pos, k.yaw)  # [A, 2]: the ball in each player's frame
-                gap = jnp.sum((local[:, None] - jnp.asarray(lay.arm_centres)) ** 2, axis=-1)  # [A, 2]
-                left = gap[:, 0] <= gap[:, 1]
-            geom_pos = geom_pos.at[lay.post_proxy].set(post_pos[post])
             geom_size = geom_size.at[lay.post_proxy].set(post_size[0])
-            arm = jnp.where(left, lay.arms[:, 0], lay.arms[:, 1])
-            geom_pos = geom_pos.at[lay.arm_proxies].set(m.geom_pos[arm])
-            geom_quat = geom_quat.at[lay.arm_proxies].set(m.geom_quat[arm])
-        return m.replace(geom_pos=geom_pos, geom_size=geom_size, geom_quat=geom_quat, jnt_range=jnt_range)
+        m = m.replace(geom_pos=m.geom_pos.at[lay.post_geoms].set(post_pos), geom_size=geom_size, jnt_range=jnt_range)
+        return self.place_stand_ins(m, qpos) if self.cfg.nearest_contacts else m
+
+    def place_stand_ins(self, model: mjx.Model, qpos: jax.Array | None = None) -> mjx.Model:
+        """nearest_contacts: model (a match_model) with the stand-in post on the goalpost nearest
+        the ball of qpos and each walker's stand-in arm on its arm on the ball's side (without
+        qpos: the first post and the left arms)."""
+        lay = self.layout
+        posts = model.geom_pos[lay.post_geoms]
+        post, left = jnp.zeros((), jnp.int32), jnp.ones(self.num_players, bool)
+        if qpos is not None:
+            ball = qpos[lay.ball_qpos:lay.ball_qpos + 2]
+            post = jnp.argmin(jnp.sum((posts[:, :2] - ball) ** 2, axis=-1))
+            k = obs_lib.kinematics(lay, qpos, jnp.zeros(model.nv), jnp.zeros(model.nv))
+            local = obs_lib.to_frame(ball - k.pos, k.yaw)  # [A, 2]: the ball in each player's frame
+            gap = jnp.sum((local[:, None] - jnp.asarray(lay.arm_centres)) ** 2, axis=-1)  # [A, 2]
+            left = gap[:, 0] <= gap[:, 1]
+        arm = jnp.where(left, lay.arms[:, 0], lay.arms[:, 1])
+        geom_pos = model.geom_pos.at[lay.post_proxy].set(posts[post])
+        geom_pos = geom_pos.at[lay.arm_proxies].set(model.geom_pos[arm])
+        return model.replace(geom_pos=geom_pos, geom_quat=model.geom_quat.at[lay.arm_proxies].set(model.geom_quat[arm]))
 
     # Reset.
     def _kickoff(self, key: jax.Array) -> tuple[jax.Array, jax.Array]:
@@ -251,12 +255,13 @@ class SoccerEnv:
     def physics_step(self, data: mjx.Data, pitch: jax.Array):
         """Runs the substeps of one control step. Returns (data, scored i32, first_touch i32).
 
-        Each substep plays match_model(pitch, qpos): with nearest_contacts the stand-in post and
-        arms are placed for that substep's positions (in 5 ms the ball moves millimetres)."""
+        The pitch's model is built once; with nearest_contacts each substep places the stand-in
+        post and arms for its own positions (in 5 ms the ball moves millimetres)."""
+        match = self.match_model(pitch)
 
         def substep(carry, _):
             d, scored, first = carry
-            model = self.match_model(pitch, d.qpos if self.cfg.nearest_contacts else None)
+            model = self.place_stand_ins(match, d.qpos) if self.cfg.nearest_contacts else match
             d = physics.step(model, d, self.cfg.unroll_solver)
             b = self.layout.ball_qpos
             goal = self._goal(d.qpos[b:b + 3], pitch)
