@@ -57,6 +57,8 @@
 #               batch1v1 row before the device time ran out.
 #   coarse      issue 2: env_sps for 1v1 and 2v2 at 65,536 matches: the defaults, physics 1/120 s,
 #               ls_iterations=2, and both (each passes parity). About 4 minutes.
+#   h100arena   on an H100 only: env_sps 2v2 and 1v1 at 65,536 matches, the defaults against the arena
+#               before the fifteenth session's levers (its H200 figures: RESULTS.md). About 2 minutes.
 #   batch1v1    issue 3's 1v1 throughput target (>= 100k env steps/s): the 1v1 training chunk at
 #               4,096 matches and the same reuse (128 samples per env step) in fewer, larger
 #               updates: 64 x 8,192 (the runs' setting, 47,000 env steps/s), 32 x 16,384, 16 x
@@ -219,6 +221,16 @@ for sc in 2v2 1v1; do
 done
 }
 
+h100arena() {  # issue 2's targets are stated for an H100: the arena, default against the one before the
+  # fifteenth session's levers (ls 4, every contact), measured on an H100 only (the H200's: 2026-12-15)
+nvidia-smi --query-gpu=name --format=csv,noheader | grep -q H100 || { step "h100arena skipped: not an H100"; return; }
+step "env_sps 2v2, 1v1 at 65,536 matches on the H100: defaults against ls 4 + every contact"
+for sc in 2v2 1v1; do
+  python3 benchmarks/env_sps.py --scenarios $sc --batch-sizes 65536 --steps 40 --repeats 2 --dm-control-steps 0 \
+    --json $J/h100arena.jsonl --against ls_iterations=4,nearest_contacts=false 2>&1 | quiet >> "$J/env_sps.log"
+done
+}
+
 payoff() {  # $1: a folder of snapshots; none: random agents, whose matches all run to the time limit
 step "payoff benchmark: 16 agents of ${1:-random weights}, 1,000 episodes per pairing"
 python3 benchmarks/payoff_sps.py ${1:+--pool "$1"} --agents 16 --episodes 1000 --slots 32768 2>&1 | quiet >> "$J/payoff_sps.log"
@@ -333,6 +345,7 @@ case "$PLAN" in
   batch1v1) batch1v1 ;;
   unroll) unroll ;;
   coarse) coarse ;;
+  h100arena) h100arena ;;
   learn) profile; learn256; payoff /tmp/cur/r256/snapshots; learn64; profile_more ;;
   *) step "unknown plan $PLAN"; exit 2 ;;
 esac
