@@ -57,6 +57,7 @@
 #               batch1v1 row before the device time ran out.
 #   coarse      issue 2: env_sps for 1v1 and 2v2 at 65,536 matches: the defaults, physics 1/120 s,
 #               ls_iterations=2, and both (each passes parity). About 4 minutes.
+#               SELECT=0 leaves each half's selection out (plans select1v1, select2v2 run it later).
 #   h100arena   on an H100 only: env_sps 2v2 and 1v1 at 65,536 matches, the defaults against the arena
 #               before the fifteenth session's levers (its H200 figures: RESULTS.md). About 2 minutes.
 #   batch1v1    issue 3's 1v1 throughput target (>= 100k env steps/s): the 1v1 training chunk at
@@ -181,7 +182,12 @@ local s2=${STEPS_2V2:-10000000}
 step "2v2 with HCT 0.1 s against shipped:1v1 (4,096 matches, 32 x 8,192, $s2 steps), then its selection"
 $TR stage=2v2 opponent=shipped:1v1 control_timestep=0.1 updates_per_iter=32 total_steps=$s2 \
   run_dir=/tmp/cur/2v2 ${FAST:-} 2>&1 | quiet >> "$J/curriculum.log"
-python3 -m mjx_soccer.select /tmp/cur/2v2 $SEL 2>&1 | quiet >> "$J/curriculum.log"
+[ "${SELECT:-1}" = 1 ] && select_run 2v2
+}
+
+select_run() {  # $1: a run under /tmp/cur; its selection (plans select1v1, select2v2 after SELECT=0 runs)
+step "selection of /tmp/cur/$1"
+python3 -m mjx_soccer.select /tmp/cur/$1 $SEL 2>&1 | quiet >> "$J/curriculum.log"
 }
 
 startup() {  # a run's start-up and first chunk (the tenth session's 2v2 run: 31 s to the first
@@ -196,7 +202,7 @@ local s1=${STEPS_1V1:-16000000}
 step "1v1 against shipped:1v0 (4,096 matches, 64 x 8,192, $s1 steps), then its selection"
 $TR stage=1v1 opponent=shipped:1v0 updates_per_iter=64 total_steps=$s1 run_dir=/tmp/cur/1v1 ${FAST:-} \
   2>&1 | quiet >> "$J/curriculum.log"
-python3 -m mjx_soccer.select /tmp/cur/1v1 $SEL 2>&1 | quiet >> "$J/curriculum.log"
+[ "${SELECT:-1}" = 1 ] && select_run 1v1
 }
 
 batch1v1() {
@@ -346,6 +352,8 @@ case "$PLAN" in
   unroll) unroll ;;
   coarse) coarse ;;
   h100arena) h100arena ;;
+  select1v1) select_run 1v1 ;;
+  select2v2) select_run 2v2 ;;
   learn) profile; learn256; payoff /tmp/cur/r256/snapshots; learn64; profile_more ;;
   *) step "unknown plan $PLAN"; exit 2 ;;
 esac
