@@ -60,6 +60,7 @@
 #               SELECT=0 leaves each half's selection out (plans select1v1, select2v2 run it later).
 #   h100arena   on an H100 only: env_sps 2v2 and 1v1 at 65,536 matches, the defaults against the arena
 #               before the fifteenth session's levers (its H200 figures: RESULTS.md). About 2 minutes.
+#   arenaprofile  issue 2: benchmarks/env_profile.py, 2v2 at 65,536 matches (stage by stage). About 3 minutes.
 #   batch1v1    issue 3's 1v1 throughput target (>= 100k env steps/s): the 1v1 training chunk at
 #               4,096 matches and the same reuse (128 samples per env step) in fewer, larger
 #               updates: 64 x 8,192 (the runs' setting, 47,000 env steps/s), 32 x 16,384, 16 x
@@ -237,6 +238,12 @@ for sc in 2v2 1v1; do
 done
 }
 
+arenaprofile() {  # issue 2: where a physics step's time goes on the GPU, with the corrected profile
+  # (every stage kept; the second session's GPU profile counted collision and constraints as solver)
+step "env_profile 2v2 at 65,536 matches (the defaults)"
+python3 benchmarks/env_profile.py --scenario 2v2 --batch 65536 2>&1 | quiet >> "$J/env_profile.log"
+}
+
 payoff() {  # $1: a folder of snapshots; none: random agents, whose matches all run to the time limit
 step "payoff benchmark: 16 agents of ${1:-random weights}, 1,000 episodes per pairing"
 python3 benchmarks/payoff_sps.py ${1:+--pool "$1"} --agents 16 --episodes 1000 --slots 32768 2>&1 | quiet >> "$J/payoff_sps.log"
@@ -352,6 +359,7 @@ case "$PLAN" in
   unroll) unroll ;;
   coarse) coarse ;;
   h100arena) h100arena ;;
+  arenaprofile) arenaprofile ;;
   select1v1) select_run 1v1 ;;
   select2v2) select_run 2v2 ;;
   learn) profile; learn256; payoff /tmp/cur/r256/snapshots; learn64; profile_more ;;
