@@ -28,10 +28,11 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."
 from mjx_soccer.runtime import configure_cpu_threads  # noqa: E402
 
 configure_cpu_threads()
+from mjx_soccer.env import make  # noqa: E402  (first: it imports mujoco.mjx without the Warp notices)
+
 from mujoco.mjx._src import collision_driver, constraint, forward, smooth, solver  # noqa: E402
 
 from benchmarks.timing import timed  # noqa: E402
-from mjx_soccer.env import make  # noqa: E402
 
 STAGES = [
     ("kinematics + com", lambda m, d: smooth.com_pos(m, smooth.kinematics(m, d))),

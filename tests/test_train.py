@@ -86,6 +86,15 @@ def test_bad_overrides_exit_2_with_one_line(args, needle, capsys):
     assert needle in err and "\n" not in err and "Traceback" not in err
 
 
+def test_a_bad_override_from_the_shell_prints_one_line_in_all():
+    """What a user sees: exit code 2 and the one line, nothing else on stdout or stderr (mujoco-mjx
+    prints two notices about its optional Warp backend when imported; mjx_soccer.env drops them)."""
+    r = subprocess.run([sys.executable, "-m", "mjx_soccer.train", "stage=3v3"], cwd=ROOT, capture_output=True,
+                       text=True, timeout=300, env=dict(os.environ, JAX_PLATFORMS="cpu"))
+    assert r.returncode == 2
+    assert (r.stdout, r.stderr) == ("", "error: stage='3v3' is not allowed: one of ['1v0', '1v1', '2v2']\n")
+
+
 def test_arena_options_reach_the_env():
     cfg = parse_overrides(["stage=2v2", "opponent=shipped:1v1", "control_timestep=0.1", "unroll_solver=true",
                            "reward=sparse"])

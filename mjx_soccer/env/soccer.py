@@ -10,7 +10,6 @@ finished match with a fresh kick-off, keeping the pre-reset observation in `next
 from __future__ import annotations
 
 import dataclasses
-import logging
 from typing import Any
 
 import jax
@@ -20,9 +19,6 @@ from mujoco import mjx
 
 from mjx_soccer.env import arena, obs as obs_lib, physics, reward as reward_lib
 from mjx_soccer.env.config import EnvConfig
-
-# MJX logs a warning per import when mujoco-warp is absent; the 'jax' backend is all we use.
-logging.getLogger("mujoco.mjx").setLevel(logging.ERROR)
 
 TEAMS = ("home", "away")
 STAT_NAMES = ("vel_to_ball", "teammate_spread_out", "pass", "interception", "pass_10m",
