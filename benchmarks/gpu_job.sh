@@ -56,8 +56,10 @@
 #               `target2v2 batch1v1 target1v1`) ran the 2v2 half, its selection and the first
 #               batch1v1 row before the device time ran out.
 #               SELECT=0 leaves each half's selection out (plans select1v1, select2v2 run it later).
-#   coarse      issue 2: env_sps for 1v1 and 2v2 at 65,536 matches: the defaults, physics 1/120 s,
-#               ls_iterations=2, and both (each passes parity). About 4 minutes.
+#   coarse      issue 2: env_sps for 2v2 and 1v1 at 65,536 matches: the defaults against the arena before
+#               the fifteenth session's levers (ls 4, every contact), each lever alone, and physics
+#               1/120 s (each passes parity), interleaved in one process per scenario. Its first
+#               comparison ran 2026-12-15 on an H200 (RESULTS.md). About 5 minutes.
 #   h100arena   on an H100 only: env_sps 2v2 and 1v1 at 65,536 matches, the defaults against the arena
 #               before the fifteenth session's levers (its H200 figures: RESULTS.md). About 2 minutes.
 #   arenaprofile  issue 2: benchmarks/env_profile.py, 2v2 at 65,536 matches (stage by stage). About 3 minutes.
