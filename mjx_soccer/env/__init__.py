@@ -16,10 +16,12 @@ def _import_mjx_quietly() -> None:
     if "mujoco.mjx" in sys.modules:
         return
     printed = io.StringIO()
-    with contextlib.redirect_stdout(printed):
-        importlib.import_module("mujoco.mjx")
-    sys.stdout.write("".join(line for line in printed.getvalue().splitlines(keepends=True)
-                             if not line.startswith(_WARP_NOTICES)))
+    try:
+        with contextlib.redirect_stdout(printed):
+            importlib.import_module("mujoco.mjx")
+    finally:  # what else it printed passes, also when the import fails
+        sys.stdout.write("".join(line for line in printed.getvalue().splitlines(keepends=True)
+                                 if not line.startswith(_WARP_NOTICES)))
 
 
 _import_mjx_quietly()
