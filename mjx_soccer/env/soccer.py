@@ -88,9 +88,10 @@ class SoccerEnv:
         return self.layout.team
 
     # Per-match geometry.
-    def match_model(self, pitch: jax.Array, qpos: jax.Array | None = None) -> mjx.Model:
+    def match_model(self, pitch: jax.Array) -> mjx.Model:
         """The MJX model with goalposts and walker bounds placed for a pitch of half-extents pitch,
-        and (nearest_contacts) the stand-ins placed for qpos by place_stand_ins."""
+        and (nearest_contacts) the stand-ins in place_stand_ins's default places (physics_step
+        places them for each substep's positions)."""
         m, lay = self.mjx_model, self.layout
         length, width = pitch[0], pitch[1]
         px = length - 2 * arena.GOAL_HALF_DEPTH
@@ -107,7 +108,7 @@ class SoccerEnv:
         if self.cfg.nearest_contacts:
             geom_size = geom_size.at[lay.post_proxy].set(post_size[0])
         m = m.replace(geom_pos=m.geom_pos.at[lay.post_geoms].set(post_pos), geom_size=geom_size, jnt_range=jnt_range)
-        return self.place_stand_ins(m, qpos) if self.cfg.nearest_contacts else m
+        return self.place_stand_ins(m) if self.cfg.nearest_contacts else m
 
     def place_stand_ins(self, model: mjx.Model, qpos: jax.Array | None = None) -> mjx.Model:
         """nearest_contacts: model (a match_model) with the stand-in post on the goalpost nearest
