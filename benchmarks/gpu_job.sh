@@ -62,6 +62,8 @@
 #               comparison ran 2026-12-15 on an H200 (RESULTS.md). About 5 minutes.
 #   h100arena   on an H100 only: env_sps 2v2 and 1v1 at 65,536 matches, the defaults against the arena
 #               before the fifteenth session's levers (its H200 figures: RESULTS.md). About 2 minutes.
+#   payoffslots issue 4: the payoff benchmark (16 agents, 1,000 matches per pairing) at 16,384, 32,768 and
+#               8,192 slots on target1v1's pool (else the shipped 1v1 agent's copies). About 5 minutes.
 #   arenaprofile  issue 2: benchmarks/env_profile.py, 2v2 at 65,536 matches (stage by stage). About 3 minutes.
 #   batch1v1    issue 3's 1v1 throughput target (>= 100k env steps/s): the 1v1 training chunk at
 #               4,096 matches and the same reuse (128 samples per env step) in fewer, larger
@@ -240,6 +242,19 @@ for sc in 2v2 1v1; do
 done
 }
 
+payoffslots() {  # issue 4's payoff target (16 agents, 1,000 matches per pairing, <= 60 s with compilation)
+  # with the fifteenth session's faster arena, at 8,192, 16,384 and 32,768 slots. A simulation of the
+  # loop (sixteenth session's model of match lengths) puts 16,384 at 0.81x the loop time of 32,768
+  # (the seventh session's 94.3 s used 32,768) if the batch runs as fast per match. The pool: target1v1's
+  # snapshots when that run is here, else 16 copies of the shipped 1v1 agent playing themselves.
+local pool=/tmp/cur/1v1/snapshots
+ls $pool/*.msgpack > /dev/null 2>&1 || { pool=$J/pool1v1; mkdir -p $pool; cp mjx_soccer/agents/shipped/1v1.msgpack $pool/; }
+for slots in 16384 32768 8192; do
+  step "payoff benchmark: 16 agents of $pool, 1,000 episodes per pairing, $slots slots"
+  python3 benchmarks/payoff_sps.py --pool $pool --agents 16 --episodes 1000 --slots $slots 2>&1 | quiet >> "$J/payoff_sps.log"
+done
+}
+
 arenaprofile() {  # issue 2: where a physics step's time goes on the GPU, with the corrected profile
   # (every stage kept; the second session's GPU profile counted collision and constraints as solver)
 step "env_profile 2v2 at 65,536 matches (the defaults)"
@@ -362,6 +377,7 @@ case "$PLAN" in
   coarse) coarse ;;
   h100arena) h100arena ;;
   arenaprofile) arenaprofile ;;
+  payoffslots) payoffslots ;;
   select1v1) select_run 1v1 ;;
   select2v2) select_run 2v2 ;;
   learn) profile; learn256; payoff /tmp/cur/r256/snapshots; learn64; profile_more ;;
