@@ -408,3 +408,25 @@ def test_steer_angle_round_trip():
     for heading in (-2.0, 0.0, 1.0, 3.0):
         yaw = arena.HEAD_BODY_YAW - steer_angle(heading)
         assert math.isclose(math.cos(yaw + math.pi), math.cos(heading), abs_tol=1e-9)
+
+
+def test_vmap_matches_is_nested_vmaps_in_one():
+    """vmap_matches(f, 2) over [2, 3, ...] computes what vmap(vmap(f)) does, keeps the leading
+    axes of every output (empty leaves included) and batches a scan whose carry starts unbatched."""
+    from mjx_soccer.env import vmap_matches
+
+    def f(x, tree):
+        def body(c, _):
+            return c * 1.5 + x, c
+        total, ys = jax.lax.scan(body, jnp.zeros(()), None, length=4)
+        return {"total": total, "ys": ys, "empty": tree["empty"] + 1.0, "pair": (tree["v"] * x, x.astype(jnp.int32))}
+
+    x = jnp.arange(6.0).reshape(2, 3)
+    tree = {"empty": jnp.zeros((2, 3, 0, 5)), "v": jnp.ones((2, 3, 7))}
+    got, want = jax.jit(vmap_matches(f, 2))(x, tree), jax.jit(jax.vmap(jax.vmap(f)))(x, tree)
+    assert jax.tree.structure(got) == jax.tree.structure(want)
+    for g, w in zip(jax.tree.leaves(got), jax.tree.leaves(want)):
+        assert g.shape == w.shape and g.dtype == w.dtype
+        np.testing.assert_array_equal(np.asarray(g), np.asarray(w))
+    assert got["ys"].shape == (2, 3, 4) and got["empty"].shape == (2, 3, 0, 5)
+    np.testing.assert_allclose(np.asarray(got["total"])[1, 2], 5.0 * (1 + 1.5 + 1.5 ** 2 + 1.5 ** 3))

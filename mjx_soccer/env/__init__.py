@@ -27,6 +27,6 @@ def _import_mjx_quietly() -> None:
 _import_mjx_quietly()
 
 from mjx_soccer.env.config import EnvConfig  # noqa: E402
-from mjx_soccer.env.soccer import METRIC_NAMES, EnvState, SoccerEnv, make  # noqa: E402
+from mjx_soccer.env.soccer import METRIC_NAMES, EnvState, SoccerEnv, make, vmap_matches  # noqa: E402
 
-__all__ = ["EnvConfig", "EnvState", "METRIC_NAMES", "SoccerEnv", "make"]
+__all__ = ["EnvConfig", "EnvState", "METRIC_NAMES", "SoccerEnv", "make", "vmap_matches"]

@@ -10,6 +10,7 @@ finished match with a fresh kick-off, keeping the pre-reset observation in `next
 from __future__ import annotations
 
 import dataclasses
+import math
 from typing import Any
 
 import jax
@@ -253,22 +254,23 @@ class SoccerEnv:
         """Runs the substeps of one control step. Returns (data, scored i32, first_touch i32).
 
         The pitch's model is built once; with nearest_contacts each substep places the stand-in
-        post and arms for its own positions (in 5 ms the ball moves millimetres)."""
+        post and arms for its own positions (in 5 ms the ball moves millimetres).
+
+        The scan carries only the physics state; each substep's goal and touches are scan outputs,
+        reduced afterwards. (A scalar accumulator in the carry would start unbatched under vmap and
+        make JAX trace the whole substep again to batch it: a third of an env step's tracing.)"""
         match = self.match_model(pitch)
 
-        def substep(carry, _):
-            d, scored, first = carry
+        def substep(d, _):
             model = self.place_stand_ins(match, d.qpos) if self.cfg.nearest_contacts else match
             d = physics.step(model, d, self.cfg.unroll_solver)
             b = self.layout.ball_qpos
-            goal = self._goal(d.qpos[b:b + 3], pitch)
-            scored = jnp.where(scored == 0, goal, scored)
-            touch = self._touches(d)
-            first = jnp.where((first < 0) & jnp.any(touch), jnp.argmax(touch), first)
-            return (d, scored, first), None
+            return d, (self._goal(d.qpos[b:b + 3], pitch), self._touches(d))
 
-        init = (data, jnp.zeros((), jnp.int32), jnp.full((), -1, jnp.int32))
-        (data, scored, first), _ = jax.lax.scan(substep, init, None, length=self.cfg.n_substeps)
+        data, (goals, touches) = jax.lax.scan(substep, data, None, length=self.cfg.n_substeps)
+        scored = goals[jnp.argmax(goals != 0)]  # the first substep's goal (0 if none)
+        touched = jnp.any(touches, axis=1)  # [substeps]
+        first = jnp.where(jnp.any(touched), jnp.argmax(touches[jnp.argmax(touched)]), -1).astype(jnp.int32)
         return data, scored, first
 
     def step(self, state: EnvState, actions: jax.Array) -> EnvState:
@@ -373,3 +375,17 @@ def make(home: int = 1, away: int = 0, **options: Any) -> SoccerEnv:
     if unknown:
         raise ValueError(f"unknown env option {unknown[0]!r}: allowed options are {sorted(known)}")
     return SoccerEnv(EnvConfig(home=home, away=away, **options))
+
+
+def vmap_matches(fn, ndim: int):
+    """fn (of one match's arguments) mapped over ndim leading axes, e.g. [seeds, matches, ...], as
+    ONE vmap over the flattened axes; returns the outputs with those axes restored.
+
+    Equal to ndim nested jax.vmap calls, but each vmap level batches every scan and while loop of
+    MJX's physics step again when it is traced (a 1v1 env step under two vmaps traced in 9.7 s
+    against 5.6 s under one, 2-core CPU), and that tracing is part of every program's compilation."""
+    def mapped(*args):
+        lead = jax.tree.leaves(args)[0].shape[:ndim]
+        flat = jax.tree.map(lambda x: x.reshape((math.prod(lead),) + x.shape[ndim:]), args)  # also empty leaves
+        return jax.tree.map(lambda x: x.reshape(lead + x.shape[1:]), jax.vmap(fn)(*flat))
+    return mapped

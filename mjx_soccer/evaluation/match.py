@@ -21,7 +21,7 @@ import jax.numpy as jnp
 
 from mjx_soccer.agents.networks import NetworkConfig
 from mjx_soccer.agents.policy import match_actions
-from mjx_soccer.env import SoccerEnv
+from mjx_soccer.env import SoccerEnv, vmap_matches
 from mjx_soccer.env.config import EnvConfig
 from mjx_soccer.env.soccer import TEAMS
 
@@ -65,7 +65,7 @@ class Matches:
         """The matches as a traceable function (k slots per pairing), for use inside other programs."""
         env = self.env
         pairings = jax.tree.leaves(home)[0].shape[0]
-        state = jax.vmap(jax.vmap(env.reset))(jax.random.split(key, (pairings, k)))
+        state = vmap_matches(env.reset, 2)(jax.random.split(key, (pairings, k)))
         zeros = jnp.zeros((pairings, k))
         per_step = ("length",) + tuple(f"{s}/{t}" for s in RATE_STATS + EVENT_STATS for t in TEAMS)
         carry = dict(
@@ -77,7 +77,7 @@ class Matches:
         )
 
         def body(c):
-            s = jax.vmap(jax.vmap(env.step))(c["state"], self._actions(home, away, c["state"].obs))
+            s = vmap_matches(env.step, 2)(c["state"], self._actions(home, away, c["state"].obs))
             done = s.terminated | s.truncated
             m = s.metrics
             cur = {"length": c["current"]["length"] + 1.0}

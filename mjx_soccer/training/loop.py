@@ -33,7 +33,7 @@ from mjx_soccer.agents.networks import NetworkConfig, init_params
 from mjx_soccer.agents.policy import team_actions
 from mjx_soccer.agents.td3 import TD3, TD3State, Transition
 from mjx_soccer.config import TrainConfig
-from mjx_soccer.env import EnvState, SoccerEnv
+from mjx_soccer.env import EnvState, SoccerEnv, vmap_matches
 from mjx_soccer.evaluation.match import Matches
 
 
@@ -174,7 +174,7 @@ class Trainer:
         if cfg.lr_per_seed:  # [S, 1]: seed s's rate for all its learners
             lr = jnp.asarray(cfg.lr_per_seed, jnp.float32)[:, None]
             learners = self.agent.with_learning_rates(learners, lr, lr)
-        env, buffers = jax.vmap(jax.vmap(shard))(jnp.swapaxes(k_env, 0, 1))  # [D, S, ...]
+        env, buffers = vmap_matches(shard, 2)(jnp.swapaxes(k_env, 0, 1))  # [D, S, ...]
         return Runner(env=env, learners=learners, buffers=buffers, key=k_run,
                       iteration=jnp.zeros((), jnp.int32), returns=jnp.zeros((D, cfg.num_seeds, self.local_envs)))
 
@@ -315,7 +315,7 @@ class Trainer:
         keys = jax.vmap(lambda k: jax.random.split(k, 3))(runner.key)  # [S, 3]: next, act, update
         actions = self._actions(runner, keys[:, 1], opponents)
         prev = runner.env
-        env = jax.vmap(jax.vmap(self.env.step))(prev, actions)
+        env = vmap_matches(self.env.step, 2)(prev, actions)  # [S, E, ...]
         per_player_flag = lambda f: jnp.broadcast_to(f[..., None], env.reward.shape)  # noqa: E731
         trans = Transition(obs=prev.obs, action=actions, reward=env.reward, next_obs=env.next_obs,
                            terminated=per_player_flag(env.terminated),
