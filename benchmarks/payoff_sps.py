@@ -8,7 +8,8 @@ file; without a pool, random-weight 1v0 agents: they rarely score, so every matc
 time limit, the worst case), plays them in 1v1
 (--format) for --episodes matches per pairing, unordered (each pair once) and, with --ordered,
 every ordered pairing (agents x agents), and prints the wall-clock including compilation (the
-issue's figure), the warm wall-clock of a second call and match-steps/s.
+issue's figure; with the first call's compilation split into tracing, lowering and XLA), the warm
+wall-clock of a second call and match-steps/s.
 
 Then the spread of the pairings' mean match lengths and what it costs: every pairing has its own
 slots, so a call lasts at least as long as its slowest pairing needs (episodes x its mean length
@@ -28,6 +29,7 @@ import jax
 import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+from benchmarks.timing import compile_clock  # noqa: E402
 from mjx_soccer.runtime import configure_cpu_threads  # noqa: E402
 
 configure_cpu_threads()
@@ -79,11 +81,14 @@ def main(argv=None) -> int:
         times = []
         for call in range(2):
             t0 = time.perf_counter()
-            payoff, pairings = payoff_matrix(matches, params, teams, jax.random.PRNGKey(call), args.episodes,
-                                             ordered=ordered)
+            with compile_clock() as split:
+                payoff, pairings = payoff_matrix(matches, params, teams, jax.random.PRNGKey(call), args.episodes,
+                                                 ordered=ordered)
             times.append(time.perf_counter() - t0)
             if call == 0:  # known before the warm call: a run cut short still reports it
-                print(f"# first call ({'ordered' if ordered else 'unordered'}): {times[0]:.1f} s", flush=True)
+                print(f"# first call ({'ordered' if ordered else 'unordered'}): {times[0]:.1f} s, of which "
+                      f"compilation: trace {split['trace']:.1f} s, lower {split['lower']:.1f} s, "
+                      f"XLA {split['xla']:.1f} s", flush=True)
         ratings, _ = nash_averaging(payoff)
         pairs = len(pairings["pairs"])
         mean_len = float(np.mean(pairings["episode_length"]))

@@ -1,9 +1,42 @@
-"""What the benchmarks share: timing a blocking call, and the trainer of a benchmark shape."""
+"""What the benchmarks share: timing a blocking call, where compilation's time goes, and the
+trainer of a benchmark shape."""
 
 from __future__ import annotations
 
+import collections
+import contextlib
 import statistics
 import time
+
+# jax.monitoring's duration events of one compilation, as (event, column name): tracing to a jaxpr
+# (Python), lowering it to StableHLO, XLA's compilation for the backend.
+COMPILE_EVENTS = (("/jax/core/compile/jaxpr_trace_duration", "trace"),
+                  ("/jax/core/compile/jaxpr_to_mlir_module_duration", "lower"),
+                  ("/jax/core/compile/backend_compile_duration", "xla"))
+_compile_totals: list[collections.Counter] = []  # the open compile_clock blocks, innermost last
+
+
+def _on_event(event: str, seconds: float, **_) -> None:
+    for totals in _compile_totals:
+        totals[event] += seconds
+
+
+@contextlib.contextmanager
+def compile_clock():
+    """Yields a dict that, once the block ends, holds the seconds of the block's compilations by
+    stage: trace, lower, xla (jax.monitoring's events; a cached program adds nothing)."""
+    import jax
+
+    if not getattr(compile_clock, "listening", False):
+        jax.monitoring.register_event_duration_secs_listener(_on_event)
+        compile_clock.listening = True
+    totals, out = collections.Counter(), {}
+    _compile_totals.append(totals)
+    try:
+        yield out
+    finally:
+        _compile_totals.remove(totals)
+        out.update({name: totals[event] for event, name in COMPILE_EVENTS})
 
 
 def timed(fn, repeats: int) -> tuple[float, float]:

@@ -103,7 +103,11 @@ def test_every_benchmark_runs_at_tiny_sizes(capsys, tmp_path):
     out = capsys.readouterr().out
     row = _table_row(out, "3")  # 3 pairings of 3 agents
     assert row[1] == "2" and all(_number(c) > 0 for c in row[2:6]), out
-    assert re.search(r"first call \(unordered\): [0-9.]+ s", out)
+    first = re.search(r"first call \(unordered\): ([0-9.]+) s, of which compilation: trace ([0-9.]+) s, "
+                      r"lower ([0-9.]+) s, XLA ([0-9.]+) s", out)
+    assert first, out
+    call_s, trace_s, lower_s, xla_s = map(float, first.groups())
+    assert trace_s > 0 and xla_s > 0 and trace_s + lower_s + xla_s <= call_s + 0.1, out  # within the call
     imbalance = re.search(r"2 slots per pairing; .* imbalance ([0-9.]+)", out)  # ceil(8 / 3) > 2 episodes
     assert imbalance and float(imbalance.group(1)) >= 1.0, out
 
