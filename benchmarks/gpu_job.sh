@@ -62,8 +62,9 @@
 #               comparison ran 2026-12-15 on an H200 (RESULTS.md). About 5 minutes.
 #   h100arena   on an H100 only: env_sps 2v2 and 1v1 at 65,536 matches, the defaults against the arena
 #               before the fifteenth session's levers (its H200 figures: RESULTS.md). About 2 minutes.
-#   payoffslots issue 4: the payoff benchmark (16 agents, 1,000 matches per pairing) at 16,384, 32,768 and
-#               8,192 slots on target1v1's pool (else the shipped 1v1 agent's copies). About 5 minutes.
+#   payoffslots issue 4: the payoff benchmark (16 agents, 1,000 matches per pairing) at 16,384 and 32,768
+#               slots, 16,384 without XLA's autotuning of the dots, and 8,192 slots, on target1v1's pool
+#               (else the shipped 1v1 agent's copies); each prints its compilation's split. About 6 minutes.
 #   arenaprofile  issue 2: benchmarks/env_profile.py, 2v2 at 65,536 matches (stage by stage). About 3 minutes.
 #   batch1v1    issue 3's 1v1 throughput target (>= 100k env steps/s): the 1v1 training chunk at
 #               4,096 matches and the same reuse (128 samples per env step) in fewer, larger
@@ -249,9 +250,11 @@ payoffslots() {  # issue 4's payoff target (16 agents, 1,000 matches per pairing
   # snapshots when that run is here, else 16 copies of the shipped 1v1 agent playing themselves.
 local pool=/tmp/cur/1v1/snapshots
 ls $pool/*.msgpack > /dev/null 2>&1 || { pool=$J/pool1v1; mkdir -p $pool; cp mjx_soccer/agents/shipped/1v1.msgpack $pool/; }
-for slots in 16384 32768 8192; do
-  step "payoff benchmark: 16 agents of $pool, 1,000 episodes per pairing, $slots slots"
-  python3 benchmarks/payoff_sps.py --pool $pool --agents 16 --episodes 1000 --slots $slots 2>&1 | quiet >> "$J/payoff_sps.log"
+for run in "16384" "32768" "16384 --xla_gpu_autotune_level=0" "8192"; do
+  set -- $run  # slots, then XLA flags: level 0 skips autotuning the dots (compilation time, issue 4's target counts it)
+  step "payoff benchmark: 16 agents of $pool, 1,000 episodes per pairing, $1 slots, XLA_FLAGS='${2:-}'"
+  XLA_FLAGS="${XLA_FLAGS:-} ${2:-}" python3 benchmarks/payoff_sps.py --pool $pool --agents 16 --episodes 1000 --slots $1 \
+    2>&1 | quiet >> "$J/payoff_sps.log"
 done
 }
 
