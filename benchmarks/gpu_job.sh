@@ -65,6 +65,8 @@
 #   payoffslots issue 4: the payoff benchmark (16 agents, 1,000 matches per pairing) at 16,384 and 32,768
 #               slots, 16,384 without XLA's autotuning of the dots, and 8,192 slots, on target1v1's pool
 #               (else the shipped 1v1 agent's copies); each prints its compilation's split. About 6 minutes.
+#   bestarena   issue 2: env_sps 2v2 and 1v1 at 65,536 matches on any card: the defaults against physics
+#               1/120 s (passes parity) and the arena before the fifteenth session's levers. About 3 minutes.
 #   arenaprofile  issue 2: benchmarks/env_profile.py, 2v2 at 65,536 matches (stage by stage). About 3 minutes.
 #   batch1v1    issue 3's 1v1 throughput target (>= 100k env steps/s): the 1v1 training chunk at
 #               4,096 matches and the same reuse (128 samples per env step) in fewer, larger
@@ -258,6 +260,18 @@ for run in "16384" "32768" "16384 --xla_gpu_autotune_level=0" "8192"; do
 done
 }
 
+bestarena() {  # issue 2's targets count the best batch size and any physics step that passes parity:
+  # the default arena, the 1/120 s physics step (6 substeps instead of 10; passes every parity
+  # quantity, twelfth session; predicted 1.6-1.7x) and the arena before the fifteenth session's
+  # levers, interleaved in one process per scenario, on whichever card comes (the name is printed)
+step "env_sps 2v2, 1v1 at 65,536 matches: defaults against physics 1/120 s and ls 4 + every contact"
+for sc in 2v2 1v1; do
+  python3 benchmarks/env_sps.py --scenarios $sc --batch-sizes 65536 --steps 40 --repeats 2 --dm-control-steps 0 \
+    --json $J/bestarena.jsonl --against physics_timestep=1/120 --against ls_iterations=4,nearest_contacts=false \
+    2>&1 | quiet >> "$J/env_sps.log"
+done
+}
+
 arenaprofile() {  # issue 2: where a physics step's time goes on the GPU, with the corrected profile
   # (every stage kept; the second session's GPU profile counted collision and constraints as solver)
 step "env_profile 2v2 at 65,536 matches (the defaults)"
@@ -380,6 +394,7 @@ case "$PLAN" in
   coarse) coarse ;;
   h100arena) h100arena ;;
   arenaprofile) arenaprofile ;;
+  bestarena) bestarena ;;
   payoffslots) payoffslots ;;
   select1v1) select_run 1v1 ;;
   select2v2) select_run 2v2 ;;
