@@ -258,7 +258,7 @@ class SoccerEnv:
 
         The scan carries only the physics state; each substep's goal and touches are scan outputs,
         reduced afterwards. (A scalar accumulator in the carry would start unbatched under vmap and
-        make JAX trace the whole substep again to batch it: a third of an env step's tracing.)"""
+        make JAX batch the whole substep twice: 15-25 % of an env step's tracing, 2-core CPU.)"""
         match = self.match_model(pitch)
 
         def substep(d, _):
