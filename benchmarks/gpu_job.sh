@@ -65,8 +65,12 @@
 #   payoffslots issue 4: the payoff benchmark (16 agents, 1,000 matches per pairing) at 16,384 and 32,768
 #               slots, 16,384 without XLA's autotuning of the dots, and 8,192 slots, on target1v1's pool
 #               (else the shipped 1v1 agent's copies); each prints its compilation's split. About 6 minutes.
+#               Its first call (2026-12-15, H100) ran the first two rows.
+#   payoffnext  issue 4: the payoff benchmark at 32,768 slots with the 1/120 s physics step, at 32,768
+#               without XLA's autotuning, and at 8,192 slots (payoffslots's first rows: RESULTS.md,
+#               2026-12-15, H100). About 5 minutes.
 #   bestarena   issue 2: env_sps 2v2 and 1v1 at 65,536 matches on any card: the defaults against physics
-#               1/120 s (passes parity) and the arena before the fifteenth session's levers. About 3 minutes.
+#               1/120 s (passes parity) and the arena before the fifteenth session's levers. About 3 minutes. Ran 2026-12-15 on an H100.
 #   arenaprofile  issue 2: benchmarks/env_profile.py, 2v2 at 65,536 matches (stage by stage). About 3 minutes.
 #   batch1v1    issue 3's 1v1 throughput target (>= 100k env steps/s): the 1v1 training chunk at
 #               4,096 matches and the same reuse (128 samples per env step) in fewer, larger
@@ -260,6 +264,21 @@ for run in "16384" "32768" "16384 --xla_gpu_autotune_level=0" "8192"; do
 done
 }
 
+payoffnext() {  # issue 4's payoff target after payoffslots's first H100 rows (2026-12-15: 85.4 s at
+  # 32,768 slots, 58.0 s warm, 27-32 s compilation): the 1/120 s physics step (passes parity; 1.66x
+  # the 1v1 arena on the H100; predicted about 63 s), no autotuning of the dots, and 8,192 slots
+local pool=/tmp/cur/1v1/snapshots
+ls $pool/*.msgpack > /dev/null 2>&1 || { pool=$J/pool1v1; mkdir -p $pool; cp mjx_soccer/agents/shipped/1v1.msgpack $pool/; }
+for run in "32768 --set=physics_timestep=1/120" "32768 --xla_gpu_autotune_level=0" "8192"; do
+  set -- $run
+  local opt="" flags=""
+  case "${2:-}" in --set=*) opt="${2}" ;; --xla*) flags="${2}" ;; esac
+  step "payoff benchmark: 16 agents of $pool, 1,000 episodes per pairing, $1 slots ${opt} XLA_FLAGS='${flags}'"
+  XLA_FLAGS="${XLA_FLAGS:-} ${flags}" python3 benchmarks/payoff_sps.py --pool $pool --agents 16 --episodes 1000 \
+    --slots $1 ${opt} 2>&1 | quiet >> "$J/payoff_sps.log"
+done
+}
+
 bestarena() {  # issue 2's targets count the best batch size and any physics step that passes parity:
   # the default arena, the 1/120 s physics step (6 substeps instead of 10; passes every parity
   # quantity, twelfth session; predicted 1.6-1.7x) and the arena before the fifteenth session's
@@ -395,6 +414,7 @@ case "$PLAN" in
   h100arena) h100arena ;;
   arenaprofile) arenaprofile ;;
   bestarena) bestarena ;;
+  payoffnext) payoffnext ;;
   payoffslots) payoffslots ;;
   select1v1) select_run 1v1 ;;
   select2v2) select_run 2v2 ;;

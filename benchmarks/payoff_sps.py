@@ -29,6 +29,7 @@ import jax
 import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+from benchmarks.env_sps import _parse_option  # noqa: E402
 from benchmarks.timing import compile_clock  # noqa: E402
 from mjx_soccer.runtime import configure_cpu_threads  # noqa: E402
 
@@ -68,13 +69,23 @@ def main(argv=None) -> int:
     p.add_argument("--format", default="1v1", choices=["1v1", "2v2"])
     p.add_argument("--slots", type=int, default=16384)
     p.add_argument("--ordered", action="store_true", help="also time every ordered pairing")
+    p.add_argument("--set", action="append", default=[], metavar="OPTION=VALUE",
+                   help="an arena option for the matches (e.g. physics_timestep=1/120)")
     args = p.parse_args(argv)
+    env_options = {}
+    for item in args.set:
+        name, _, value = item.partition("=")
+        try:
+            env_options[name] = _parse_option(name, value)
+        except ValueError as e:
+            print(f"error: {e}", file=sys.stderr)
+            return 2
     dev = jax.devices()[0]
-    print(f"# device: {dev.device_kind} ({dev.platform}), jax {jax.__version__}")
+    print(f"# device: {dev.device_kind} ({dev.platform}), jax {jax.__version__}; arena options {env_options or 'default'}")
     params, net, names = population(args)
     n = int(args.format[0])
     teams = [(i,) * n for i in range(len(names))]
-    matches = Matches(EnvConfig(home=n, away=n), net, net, slots=args.slots)
+    matches = Matches(EnvConfig(home=n, away=n, **env_options), net, net, slots=args.slots)
     print(f"\n{'pairings':>8} {'episodes':>8} {'first call s':>12} {'warm call s':>11} {'mean length':>11} "
           f"{'match-steps/s':>13} {'best Nash':>10}")
     for ordered in [False] + ([True] if args.ordered else []):

@@ -116,3 +116,9 @@ def test_env_sps_names_a_bad_arena_option(capsys):
     assert env_sps.main(["--against", "ls_iterations=2,colour=red", "--dm-control-steps", "0"]) == 2
     err = capsys.readouterr().err
     assert "env option 'colour' is not allowed" in err and "\n" == err[-1] and err.count("\n") == 1
+
+
+def test_payoff_sps_names_a_bad_arena_option(capsys):
+    assert payoff_sps.main(["--set", "colour=red"]) == 2
+    err = capsys.readouterr().err
+    assert "env option 'colour' is not allowed" in err and "\n" == err[-1] and err.count("\n") == 1
