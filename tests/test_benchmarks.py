@@ -107,7 +107,8 @@ def test_every_benchmark_runs_at_tiny_sizes(capsys, tmp_path):
                       r"lower ([0-9.]+) s, XLA ([0-9.]+) s", out)
     assert first, out
     call_s, trace_s, lower_s, xla_s = map(float, first.groups())
-    assert trace_s > 0 and xla_s > 0 and trace_s + lower_s + xla_s <= call_s + 0.1, out  # within the call
+    # XLA's share is 0 when the persistent compile cache (conftest) already holds the program
+    assert trace_s > 0 and lower_s > 0 and xla_s >= 0 and trace_s + lower_s + xla_s <= call_s + 0.1, out
     imbalance = re.search(r"2 slots per pairing; .* imbalance ([0-9.]+)", out)  # ceil(8 / 3) > 2 episodes
     assert imbalance and float(imbalance.group(1)) >= 1.0, out
 
