@@ -161,16 +161,12 @@ def main(argv=None) -> int:
     env_options = dict(control_timestep=args.control_timestep, physics_timestep=args.physics_timestep,
                        solver_iterations=args.solver_iterations, ls_iterations=args.ls_iterations,
                        cone=args.cone)
-    against = [{} for _ in args.against]
-    items = [(env_options, item) for item in args.set]
-    items += [(a, item) for a, spec in zip(against, args.against) for item in spec.split(",") if item]
-    for options, item in items:
-        name, _, value = item.partition("=")
-        try:
-            options[name] = _parse_option(name, value)
-        except ValueError as e:
-            print(f"error: {e}", file=sys.stderr)
-            return 2
+    try:
+        env_options |= parse_env_options(args.set)
+        against = [parse_env_options(spec.split(",")) for spec in args.against]
+    except ValueError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
     scenarios = [s for s in args.scenarios.split(",") if s]
     for s in scenarios:
         if s not in SCENARIOS:
@@ -203,6 +199,17 @@ def main(argv=None) -> int:
               f"{_fmt(r.get('nonfinite_steps')):>9}"
               + (f" {r['x_first']:>7.2f}  {r['against'] or '(the first)'}" if against and "x_first" in r else ""))
     return 0
+
+
+def parse_env_options(items) -> dict:
+    """{option: value} of OPTION=VALUE items (EnvConfig fields; empty items skipped); a bad one
+    raises ValueError naming it and what is allowed."""
+    options = {}
+    for item in items:
+        if item:
+            name, _, value = item.partition("=")
+            options[name] = _parse_option(name, value)
+    return options
 
 
 def _parse_option(name: str, value: str):

@@ -29,7 +29,7 @@ import jax
 import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
-from benchmarks.env_sps import _parse_option  # noqa: E402
+from benchmarks.env_sps import parse_env_options  # noqa: E402
 from benchmarks.timing import compile_clock  # noqa: E402
 from mjx_soccer.runtime import configure_cpu_threads  # noqa: E402
 
@@ -72,14 +72,11 @@ def main(argv=None) -> int:
     p.add_argument("--set", action="append", default=[], metavar="OPTION=VALUE",
                    help="an arena option for the matches (e.g. physics_timestep=1/120)")
     args = p.parse_args(argv)
-    env_options = {}
-    for item in args.set:
-        name, _, value = item.partition("=")
-        try:
-            env_options[name] = _parse_option(name, value)
-        except ValueError as e:
-            print(f"error: {e}", file=sys.stderr)
-            return 2
+    try:
+        env_options = parse_env_options(args.set)
+    except ValueError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
     dev = jax.devices()[0]
     print(f"# device: {dev.device_kind} ({dev.platform}), jax {jax.__version__}; arena options {env_options or 'default'}")
     params, net, names = population(args)
