@@ -249,34 +249,27 @@ for sc in 2v2 1v1; do
 done
 }
 
-payoffslots() {  # issue 4's payoff target (16 agents, 1,000 matches per pairing, <= 60 s with compilation)
-  # with the fifteenth session's faster arena, at 8,192, 16,384 and 32,768 slots. A simulation of the
-  # loop (sixteenth session's model of match lengths) puts 16,384 at 0.81x the loop time of 32,768
-  # (the seventh session's 94.3 s used 32,768) if the batch runs as fast per match. The pool: target1v1's
-  # snapshots when that run is here, else 16 copies of the shipped 1v1 agent playing themselves.
+payoff_pool() {  # prints the payoff plans' pool: target1v1's snapshots when that run is here, else a
+  # folder of 16 copies of the shipped 1v1 agent (payoff_sps spreads 16 agents over its one file)
 local pool=/tmp/cur/1v1/snapshots
 ls $pool/*.msgpack > /dev/null 2>&1 || { pool=$J/pool1v1; mkdir -p $pool; cp mjx_soccer/agents/shipped/1v1.msgpack $pool/; }
-for run in "16384" "32768" "16384 --xla_gpu_autotune_level=0" "8192"; do
-  set -- $run  # slots, then XLA flags: level 0 skips autotuning the dots (compilation time, issue 4's target counts it)
-  step "payoff benchmark: 16 agents of $pool, 1,000 episodes per pairing, $1 slots, XLA_FLAGS='${2:-}'"
-  XLA_FLAGS="${XLA_FLAGS:-} ${2:-}" python3 benchmarks/payoff_sps.py --pool $pool --agents 16 --episodes 1000 --slots $1 \
-    2>&1 | quiet >> "$J/payoff_sps.log"
-done
+echo $pool
+}
+
+payoffslots() {  # issue 4's payoff target (16 agents, 1,000 matches per pairing, <= 60 s with compilation)
+  # with the fifteenth session's faster arena, at 16,384 and 32,768 slots, 16,384 without XLA's
+  # autotuning of the dots (level 0: compilation time, which the target counts), and 8,192. A
+  # simulation of the loop (sixteenth session's model of match lengths) puts 16,384 at 0.81x the loop
+  # time of 32,768 (the seventh session's 94.3 s used 32,768) if the batch runs as fast per match.
+local pool; pool=$(payoff_pool)
+payoff $pool 16384; payoff $pool 32768; payoff $pool 16384 --xla_gpu_autotune_level=0; payoff $pool 8192
 }
 
 payoffnext() {  # issue 4's payoff target after payoffslots's first H100 rows (2026-12-15: 85.4 s at
   # 32,768 slots, 58.0 s warm, 27-32 s compilation): the 1/120 s physics step (passes parity; 1.66x
   # the 1v1 arena on the H100; predicted about 63 s), no autotuning of the dots, and 8,192 slots
-local pool=/tmp/cur/1v1/snapshots
-ls $pool/*.msgpack > /dev/null 2>&1 || { pool=$J/pool1v1; mkdir -p $pool; cp mjx_soccer/agents/shipped/1v1.msgpack $pool/; }
-for run in "32768 --set=physics_timestep=1/120" "32768 --xla_gpu_autotune_level=0" "8192"; do
-  set -- $run
-  local opt="" flags=""
-  case "${2:-}" in --set=*) opt="${2}" ;; --xla*) flags="${2}" ;; esac
-  step "payoff benchmark: 16 agents of $pool, 1,000 episodes per pairing, $1 slots ${opt} XLA_FLAGS='${flags}'"
-  XLA_FLAGS="${XLA_FLAGS:-} ${flags}" python3 benchmarks/payoff_sps.py --pool $pool --agents 16 --episodes 1000 \
-    --slots $1 ${opt} 2>&1 | quiet >> "$J/payoff_sps.log"
-done
+local pool; pool=$(payoff_pool)
+payoff $pool 32768 "" --set=physics_timestep=1/120; payoff $pool 32768 --xla_gpu_autotune_level=0; payoff $pool 8192
 }
 
 bestarena() {  # issue 2's targets count the best batch size and any physics step that passes parity:
@@ -297,9 +290,13 @@ step "env_profile 2v2 at 65,536 matches (the defaults)"
 python3 benchmarks/env_profile.py --scenario 2v2 --batch 65536 2>&1 | quiet >> "$J/env_profile.log"
 }
 
-payoff() {  # $1: a folder of snapshots; none: random agents, whose matches all run to the time limit
-step "payoff benchmark: 16 agents of ${1:-random weights}, 1,000 episodes per pairing"
-python3 benchmarks/payoff_sps.py ${1:+--pool "$1"} --agents 16 --episodes 1000 --slots 32768 2>&1 | quiet >> "$J/payoff_sps.log"
+payoff() {  # $1: a folder of snapshots (none or empty: random agents, whose matches all run to the time
+  # limit); $2: slots (default 32,768); $3: XLA flags for this run; further arguments go to payoff_sps.py
+local pool=${1:-} slots=${2:-32768} flags=${3:-}
+shift $(( $# < 3 ? $# : 3 ))
+step "payoff benchmark: 16 agents of ${pool:-random weights}, 1,000 episodes per pairing, $slots slots $* XLA_FLAGS='$flags'"
+XLA_FLAGS="${XLA_FLAGS:-} $flags" python3 benchmarks/payoff_sps.py ${pool:+--pool "$pool"} --agents 16 --episodes 1000 \
+  --slots $slots "$@" 2>&1 | quiet >> "$J/payoff_sps.log"
 }
 
 solvers() {
