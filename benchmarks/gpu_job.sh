@@ -239,6 +239,17 @@ for sc in 2v2 1v1; do
 done
 }
 
+leanarena() {  # issue 2: the arena after the solver's start stopped rebuilding its chosen context (one
+  # constraint evaluation fewer per physics step, the same numbers; 2-core CPU: the solver 6-12 %
+  # faster), default and 1/120 s, against the seventeenth session's H100 rows (375,341 / 620,690
+  # 2v2; 798,083 / 1,322,179 1v1)
+step "env_sps 2v2, 1v1 at 65,536 matches: defaults and physics 1/120 s, the solver's start kept"
+for sc in 2v2 1v1; do
+  python3 benchmarks/env_sps.py --scenarios $sc --batch-sizes 65536 --steps 40 --repeats 2 --dm-control-steps 0 \
+    --json $J/leanarena.jsonl --against physics_timestep=1/120 2>&1 | quiet >> "$J/env_sps.log"
+done
+}
+
 h100arena() {  # issue 2's targets are stated for an H100: the arena, default against the one before the
   # fifteenth session's levers (ls 4, every contact), measured on an H100 only (the H200's: 2026-12-15)
 nvidia-smi --query-gpu=name --format=csv,noheader | grep -q H100 || { step "h100arena skipped: not an H100"; return; }
@@ -409,6 +420,7 @@ case "$PLAN" in
   unroll) unroll ;;
   coarse) coarse ;;
   h100arena) h100arena ;;
+  leanarena) leanarena ;;
   arenaprofile) arenaprofile ;;
   bestarena) bestarena ;;
   payoffnext) payoffnext ;;

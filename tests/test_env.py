@@ -88,6 +88,31 @@ def test_solver_option_reaches_the_model():
     assert (newton.opt.solver, newton.opt.iterations, newton.opt.ls_iterations) == (mujoco.mjtSolver.mjSOL_NEWTON, 5, 3)
 
 
+def test_the_physics_step_is_mjx_step_bit_for_bit(compiled):
+    """physics.step keeps the solver's chosen start context instead of rebuilding it: the same
+    numbers as mjx.step. Matches mid-play (the warm start usually wins), fresh (warm start zero) and
+    with a warm start far off (the smooth start wins), so both of the solver's starts are taken."""
+    from mujoco import mjx
+
+    from mjx_soccer.env import physics
+
+    c = compiled(1, 1)
+    s = c.vreset(jax.random.split(jax.random.PRNGKey(5), 6))
+    for i in range(3):
+        s = c.vstep(s, jax.random.uniform(jax.random.PRNGKey(i), (6, 2, 2), minval=-1.0, maxval=1.0))
+    fresh = c.vreset(jax.random.split(jax.random.PRNGKey(6), 6))
+    far = s.data.qacc_warmstart + 1e3
+    data = jax.tree.map(lambda a, b: jnp.concatenate([a[:4], b[4:]]), s.data, fresh.data)
+    data = data.replace(qacc_warmstart=data.qacc_warmstart.at[2:4].set(far[2:4]),
+                        ctrl=jax.random.uniform(jax.random.PRNGKey(7), data.ctrl.shape, minval=-1.0, maxval=1.0))
+    model = jax.vmap(c.env.place_stand_ins)(jax.vmap(c.env.match_model)(s.pitch), data.qpos)
+    ours = jax.jit(jax.vmap(physics.step))(model, data)
+    theirs = jax.jit(jax.vmap(mjx.step))(model, data)
+    for field in ("qpos", "qvel", "qacc", "qfrc_constraint"):
+        np.testing.assert_array_equal(np.asarray(getattr(ours, field)), np.asarray(getattr(theirs, field)), field)
+    np.testing.assert_array_equal(np.asarray(ours._impl.efc_force), np.asarray(theirs._impl.efc_force))
+
+
 @pytest.mark.parametrize("solver", ["cg", pytest.param("newton", marks=pytest.mark.slow)])
 def test_unrolled_solver_steps_as_mjx_step(compiled, solver):
     """unroll_solver=True: the solver's while loop written out, the same physics to float noise."""
