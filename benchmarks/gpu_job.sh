@@ -72,6 +72,10 @@
 #   bestarena   issue 2: env_sps 2v2 and 1v1 at 65,536 matches on any card: the defaults against physics
 #               1/120 s (passes parity) and the arena before the fifteenth session's levers. About 3 minutes. Ran 2026-12-15 on an H100.
 #   arenaprofile  issue 2: benchmarks/env_profile.py, 2v2 at 65,536 matches (stage by stage). About 3 minutes.
+#   seeds1v1    issue 3's 1v1 throughput over the seeds of one program: the 1v1 training chunk at the
+#               defaults with 1, 2 and 4 seeds (train_profile --parts chunk). About 5 minutes.
+#   leanarena   issue 2: env_sps 2v2 and 1v1 at 65,536 matches, the defaults against physics 1/120 s, after
+#               the solver's start stopped rebuilding its chosen context (eighteenth session). About 3 minutes.
 #   batch1v1    issue 3's 1v1 throughput target (>= 100k env steps/s): the 1v1 training chunk at
 #               4,096 matches and the same reuse (128 samples per env step) in fewer, larger
 #               updates: 64 x 8,192 (the runs' setting, 47,000 env steps/s), 32 x 16,384, 16 x
@@ -223,6 +227,16 @@ for bu in "8192 64" "16384 32" "32768 16"; do
   set -- $bu
   python3 benchmarks/train_profile.py --stage 1v1 --num-envs 4096 --batch-size $1 --updates $2 --iters 5 \
     --parts chunk --json "$J/batch1v1.jsonl" 2>&1 | quiet >> "$J/profile.log"
+done
+}
+
+seeds1v1() {  # issue 3's 1v1 throughput target counted over the seeds of one program (the paper trains 5
+  # seeds): the 1v1 chunk at the defaults (4,096 matches per seed, 64 x 8,192, reuse 128) with 1, 2 and
+  # 4 seeds; six 1v0 seeds ran 1.93x one seed's env steps/s (fifth session, H200)
+step "train_profile chunk, 1v1 at 4,096 matches per seed, 64 x 8,192: 1, 2 and 4 seeds"
+for k in 1 2 4; do
+  python3 benchmarks/train_profile.py --stage 1v1 --num-envs 4096 --batch-size 8192 --updates 64 --num-seeds $k \
+    --iters 5 --parts chunk --json "$J/seeds1v1.jsonl" 2>&1 | quiet >> "$J/profile.log"
 done
 }
 
@@ -417,6 +431,7 @@ case "$PLAN" in
   target1v1) target1v1 ;;
   startup) startup ;;
   batch1v1) batch1v1 ;;
+  seeds1v1) seeds1v1 ;;
   unroll) unroll ;;
   coarse) coarse ;;
   h100arena) h100arena ;;

@@ -45,6 +45,9 @@ def _initial_context(m: mjx.Model, d: mjx.Data) -> tuple[mjx.Data, _solver.Conte
     smooth = _solver.Context.create(m, d.replace(qacc=d.qacc_smooth), grad=False)
     use_warm = warm.cost < smooth.cost
     ctx = jax.tree.map(lambda a, b: jnp.where(use_warm, a, b), warm, smooth)
+    # the winner's constraint force in joint space, once (as Context.create computes it), rather
+    # than the two contexts' each
+    ctx = ctx.replace(qfrc_constraint=d._impl.efc_J.T @ ctx.efc_force)
     d = d.replace(qacc=ctx.qacc)
     ctx = _solver._update_gradient(m, d, ctx)
     return d, ctx.replace(search=-ctx.Mgrad)  # Context.create's start: the preconditioned gradient
