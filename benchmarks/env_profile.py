@@ -2,9 +2,10 @@
 
     python benchmarks/env_profile.py --scenario 2v2 --batch 16384
 
-Times cumulative prefixes of MJX's forward pipeline (kinematics, inertia, collision,
-constraints, velocity terms, actuation, solver, integration) over a batch of matches from real
-kick-offs, then one full env.step (substeps plus observations, rewards, statistics, throw-in and
+Times cumulative prefixes of the arena's physics step as MJX's forward pipeline composes it
+(kinematics, inertia and its factor, collision, constraints, velocity terms, actuation, solver,
+integration; the factor, acceleration and solver as mjx_soccer/env/physics.py runs them for the
+arena's options, `--set OPTION=VALUE`) over a batch of matches from real kick-offs, then one full env.step (substeps plus observations, rewards, statistics, throw-in and
 auto-reset). Differences between prefixes give each stage's cost. Uses MJX's internal modules
 (mujoco.mjx._src) as they are in mujoco-mjx 3.17.0.
 
@@ -28,22 +29,26 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."
 from mjx_soccer.runtime import configure_cpu_threads  # noqa: E402
 
 configure_cpu_threads()
-from mjx_soccer.env import make  # noqa: E402  (first: it imports mujoco.mjx without the Warp notices)
+from mjx_soccer.env import make, physics  # noqa: E402  (first: it imports mujoco.mjx without the Warp notices)
 
-from mujoco.mjx._src import collision_driver, constraint, forward, smooth, solver  # noqa: E402
+from mujoco.mjx._src import collision_driver, constraint, forward, smooth  # noqa: E402
 
+from benchmarks.env_sps import parse_env_options  # noqa: E402
 from benchmarks.timing import timed  # noqa: E402
 
-STAGES = [
-    ("kinematics + com", lambda m, d: smooth.com_pos(m, smooth.kinematics(m, d))),
-    ("crb + factor_m", lambda m, d: smooth.factor_m(m, smooth.crb(m, d))),
-    ("collision", collision_driver.collision),
-    ("make_constraint + transmission", lambda m, d: smooth.transmission(m, constraint.make_constraint(m, d))),
-    ("fwd_velocity", forward.fwd_velocity),
-    ("actuation + acceleration", lambda m, d: forward.fwd_acceleration(m, forward.fwd_actuation(m, d))),
-    ("solver", solver.solve),
-    ("euler integrate", forward.euler),
-]
+def stages(cfg):
+    """The arena's physics step as MJX's stages, with cfg's mass-matrix factor and solver."""
+    bm = cfg.block_mass
+    return [
+        ("kinematics + com", lambda m, d: smooth.com_pos(m, smooth.kinematics(m, d))),
+        ("crb + factor_m", lambda m, d: physics.factor_mass(m, smooth.crb(m, d), bm)),
+        ("collision", collision_driver.collision),
+        ("make_constraint + transmission", lambda m, d: smooth.transmission(m, constraint.make_constraint(m, d))),
+        ("fwd_velocity", forward.fwd_velocity),
+        ("actuation + acceleration", lambda m, d: physics.acceleration(m, forward.fwd_actuation(m, d), bm)),
+        ("solver", lambda m, d: physics.solve(m, d, cfg.unroll_solver, bm)),
+        ("euler integrate", forward.euler),
+    ]
 
 
 def _time(fn, args, repeats):
@@ -56,14 +61,22 @@ def main(argv=None) -> int:
     p.add_argument("--batch", type=int, default=16384)
     p.add_argument("--iters", type=int, default=20, help="physics steps per timed call")
     p.add_argument("--repeats", type=int, default=3)
+    p.add_argument("--set", action="append", default=[], metavar="OPTION=VALUE",
+                   help="an arena option (e.g. block_mass=false: MJX's dense mass matrix)")
     args = p.parse_args(argv)
+    try:
+        env_options = parse_env_options(args.set)
+    except ValueError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
     home, away = {"1v0": (1, 0), "1v1": (1, 1), "2v2": (2, 2)}[args.scenario]
-    env = make(home, away)
+    env = make(home, away, **env_options)
+    STAGES = stages(env.cfg)
     state = jax.jit(jax.vmap(env.reset))(jax.random.split(jax.random.PRNGKey(0), args.batch))
     models = jax.vmap(env.match_model)(state.pitch)
     data = state.data
     print(f"# {jax.devices()[0].device_kind}, {args.scenario}, batch {args.batch}, nv {env.mj_model.nv}, "
-          f"{env.cfg.n_substeps} substeps per control step")
+          f"{env.cfg.n_substeps} substeps per control step; arena options {env_options or 'default'}")
 
     def prefix(k):
         def run(m, d):

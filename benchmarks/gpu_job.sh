@@ -72,10 +72,10 @@
 #   bestarena   issue 2: env_sps 2v2 and 1v1 at 65,536 matches on any card: the defaults against physics
 #               1/120 s (passes parity) and the arena before the fifteenth session's levers. About 3 minutes. Ran 2026-12-15 on an H100.
 #   arenaprofile  issue 2: benchmarks/env_profile.py, 2v2 at 65,536 matches (stage by stage). About 3 minutes.
+#   blockmass   issue 2: env_sps 2v2 and 1v1 at 65,536 matches, the defaults (the mass matrix tree by tree,
+#               eighteenth session) against block_mass=false and physics 1/120 s. About 4 minutes.
 #   seeds1v1    issue 3's 1v1 throughput over the seeds of one program: the 1v1 training chunk at the
 #               defaults with 1, 2 and 4 seeds (train_profile --parts chunk). About 5 minutes.
-#   leanarena   issue 2: env_sps 2v2 and 1v1 at 65,536 matches, the defaults against physics 1/120 s, after
-#               the solver's start stopped rebuilding its chosen context (eighteenth session). About 3 minutes.
 #   batch1v1    issue 3's 1v1 throughput target (>= 100k env steps/s): the 1v1 training chunk at
 #               4,096 matches and the same reuse (128 samples per env step) in fewer, larger
 #               updates: 64 x 8,192 (the runs' setting, 47,000 env steps/s), 32 x 16,384, 16 x
@@ -253,14 +253,16 @@ for sc in 2v2 1v1; do
 done
 }
 
-leanarena() {  # issue 2: the arena after the solver's start stopped rebuilding its chosen context (one
-  # constraint evaluation fewer per physics step, the same numbers; 2-core CPU: the solver 6-12 %
-  # faster), default and 1/120 s, against the seventeenth session's H100 rows (375,341 / 620,690
-  # 2v2; 798,083 / 1,322,179 1v1)
-step "env_sps 2v2, 1v1 at 65,536 matches: defaults and physics 1/120 s, the solver's start kept"
+blockmass() {  # issue 2: the eighteenth session's arena (the mass matrix factored and solved tree by tree in
+  # elementwise code, block_mass, the default since; the solver's start context kept) against
+  # block_mass=false (MJX's dense Cholesky and triangular solves: batched cuSOLVER/cuBLAS kernels)
+  # and the 1/120 s physics step; the seventeenth session's H100 rows: 375,341 / 620,690 (2v2),
+  # 798,083 / 1,322,179 (1v1)
+step "env_sps 2v2, 1v1 at 65,536 matches: defaults against block_mass=false and physics 1/120 s"
 for sc in 2v2 1v1; do
   python3 benchmarks/env_sps.py --scenarios $sc --batch-sizes 65536 --steps 40 --repeats 2 --dm-control-steps 0 \
-    --json $J/leanarena.jsonl --against physics_timestep=1/120 2>&1 | quiet >> "$J/env_sps.log"
+    --json $J/blockmass.jsonl --against block_mass=false --against physics_timestep=1/120 \
+    2>&1 | quiet >> "$J/env_sps.log"
 done
 }
 
@@ -435,7 +437,7 @@ case "$PLAN" in
   unroll) unroll ;;
   coarse) coarse ;;
   h100arena) h100arena ;;
-  leanarena) leanarena ;;
+  blockmass) blockmass ;;
   arenaprofile) arenaprofile ;;
   bestarena) bestarena ;;
   payoffnext) payoffnext ;;

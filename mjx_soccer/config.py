@@ -103,6 +103,9 @@ class TrainConfig:
     unroll_solver: bool = False
     """The arena's constraint solver as straight-line code instead of MJX's while loop (EnvConfig's
     option of the same name; the same physics)."""
+    block_mass: bool = EnvConfig.block_mass
+    """The arena's mass matrix factored and solved tree by tree (EnvConfig's option of the same
+    name; the same physics to float noise; runs before 2026-12-17 resume only with block_mass=false)."""
     reward: str = "dense"
     time_limit: float | None = None
     eval_control_timestep: float = 0.05
@@ -176,7 +179,8 @@ class TrainConfig:
         home, away = self.teams
         values = dict(home=home, away=away, control_timestep=self.control_timestep,
                       physics_timestep=self.physics_timestep, ls_iterations=self.ls_iterations, reward=self.reward,
-                      time_limit=self.time_limit, unroll_solver=self.unroll_solver)
+                      time_limit=self.time_limit, unroll_solver=self.unroll_solver,
+                      block_mass=self.block_mass)
         return EnvConfig(**(values | changes))
 
     def td3_config(self) -> TD3Config:
@@ -309,8 +313,8 @@ def to_dict(cfg: TrainConfig) -> dict:
 # it is not today's default: a run directory from before n-step targets holds one-step buffers
 # (no truncated flags), so it must resume as n_step=1, or be refused for another n_step; one from
 # before flat_optimizer holds Adam's moments per parameter array; one from before 2026-12-15
-# played an arena with 4 line-search steps.
-PREDATED = {"n_step": 1, "flat_optimizer": False, "ls_iterations": 4}
+# played an arena with 4 line-search steps, one from before 2026-12-17 MJX's dense mass matrix.
+PREDATED = {"n_step": 1, "flat_optimizer": False, "ls_iterations": 4, "block_mass": False}
 
 
 def from_dict(values: dict) -> TrainConfig:

@@ -201,9 +201,17 @@ def scenarios(control_timestep: float):
                 "ball travel after 3 s (m)": float(travel)}
 
     def roll_stats(tr: Trace):
+        # The ball hops a few millimetres as it rolls (in both engines), so its horizontal speed
+        # falls in steps, only while it touches the ground: the deceleration is the least-squares
+        # slope of the speed over 0.5-2 s. (Until 2026-12-17 it was the difference of the two end
+        # samples over 1.5 s, which moved by up to 0.03 m/s^2 with the rounding of one hop: the
+        # reference's two-sample value is 1.370, its slope 1.467.)
         bspeed = np.linalg.norm(tr.ball_vel[:, :2], axis=-1)
+        window = slice(n(0.5) - 1, n(2))
+        t = (np.arange(len(bspeed)) + 1) * dt
+        slope = np.polyfit(t[window], bspeed[window], 1)[0]
         return {"ball speed after 0.5 s (m/s)": bspeed[n(0.5) - 1], "ball speed after 2 s (m/s)": bspeed[n(2) - 1],
-                "rolling deceleration 0.5-2 s (m/s^2)": (bspeed[n(0.5) - 1] - bspeed[n(2) - 1]) / 1.5}
+                "rolling deceleration 0.5-2 s (m/s^2)": float(-slope)}
 
     def goal_stats(tr: Trace):
         return {"goal step": float(np.argmax(tr.goal != 0) + 1 if np.any(tr.goal != 0) else -1),

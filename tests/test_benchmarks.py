@@ -14,6 +14,7 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, ROOT)
 
 from benchmarks import env_profile, env_sps, payoff_sps, train_profile, train_sps  # noqa: E402
+from mjx_soccer.env import EnvConfig  # noqa: E402
 
 
 def _write_trace(root, events):
@@ -84,9 +85,10 @@ def test_every_benchmark_runs_at_tiny_sizes(capsys, tmp_path):
     out = capsys.readouterr().out
     # Each stage's row (us per physics step per 1k matches, a difference of two timings: at this
     # size any one of them may come out negative), then the whole physics step, which may not.
+    names = {name for name, _ in env_profile.stages(EnvConfig())}
     stages = {line.rsplit(None, 2)[0].strip(): line.split() for line in out.splitlines()
-              if line.strip().startswith(tuple(name for name, _ in env_profile.STAGES))}
-    assert set(stages) == {name for name, _ in env_profile.STAGES}, out
+              if line.strip().startswith(tuple(names))}
+    assert set(stages) == names, out
     assert all(np.isfinite(_number(row[-2])) for row in stages.values()), out
     assert _number(out.split("one physics step (sum)")[1].split()[0]) > 0, out
     assert _number(out.split("env.step match-steps/s")[1].split()[0]) > 0

@@ -113,6 +113,32 @@ def test_the_physics_step_is_mjx_step_bit_for_bit(compiled):
     np.testing.assert_array_equal(np.asarray(ours._impl.efc_force), np.asarray(theirs._impl.efc_force))
 
 
+def test_the_mass_matrix_tree_by_tree(compiled):
+    """block_factor / block_solve: the ball's and each walker's block of M, the same factor and
+    solution as a dense Cholesky; the default (block_mass) steps as MJX's dense path to float noise (its parity
+    with dm_control: benchmarks/parity_table.py --variant block_mass=true)."""
+    from mjx_soccer.env import physics
+
+    c, blocks = compiled(1, 1, block_mass=False), compiled(1, 1)  # MJX's dense path; the default
+    assert {n: list(f) for n, f in physics._trees(make(2, 2).mjx_model).items()} == {6: [0], 5: [6, 11, 16, 21]}
+    s = c.vreset(jax.random.split(jax.random.PRNGKey(8), 3))
+    actions = jax.random.uniform(jax.random.PRNGKey(9), (3, 2, 2), minval=-1.0, maxval=1.0)
+    a, b = c.vstep(s, actions), blocks.vstep(s, actions)
+    # one control step, 10 physics steps: the 3-iteration CG carries rounding differences in its
+    # start to about 2e-5 m/s (2-core CPU)
+    for x, y, tol in ((a.data.qpos, b.data.qpos, 1e-5), (a.data.qvel, b.data.qvel, 1e-4), (a.obs, b.obs, 1e-4)):
+        np.testing.assert_allclose(np.asarray(x), np.asarray(y), atol=tol)
+    assert float(jnp.abs(a.data.qvel - s.data.qvel).max()) > 0.1  # the step moved the matches
+    mass = a.data._impl.M  # [3, nv, nv], dense; the walkers' blocks couple their slides and steer
+    assert float(jnp.abs(mass[:, 6, 9]).max()) > 1e-4
+    model = c.env.mjx_model
+    upper = jax.vmap(lambda m: physics.block_factor(model, m))(mass)
+    np.testing.assert_allclose(np.asarray(upper), np.asarray(jnp.triu(jnp.linalg.cholesky(mass).mT)), rtol=1e-5, atol=1e-6)
+    x = jax.random.normal(jax.random.PRNGKey(10), mass.shape[:2])
+    solved = jax.vmap(lambda u, v: physics.block_solve(model, u, v))(upper, x)
+    np.testing.assert_allclose(np.asarray(jnp.einsum("bij,bj->bi", mass, solved)), np.asarray(x), atol=1e-5)
+
+
 @pytest.mark.parametrize("solver", ["cg", pytest.param("newton", marks=pytest.mark.slow)])
 def test_unrolled_solver_steps_as_mjx_step(compiled, solver):
     """unroll_solver=True: the solver's while loop written out, the same physics to float noise."""

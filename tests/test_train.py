@@ -112,11 +112,12 @@ def test_changed_settings_refuse_to_resume(smoke_run, capsys):
     assert "gamma" in capsys.readouterr().err
 
 
-@pytest.mark.parametrize("field", ["n_step", "flat_optimizer", "ls_iterations"])
+@pytest.mark.parametrize("field", ["n_step", "flat_optimizer", "ls_iterations", "block_mass"])
 def test_a_run_from_before_a_setting_resumes_only_as_it_was_trained(field, smoke_run, tmp_path, capsys):
     """A config.json written before n_step (one-step buffers, no truncated flags), before
-    flat_optimizer (Adam's moments per array) or before ls_iterations (an arena with 4 line-search
-    steps) reads as config.PREDATED, not as today's default."""
+    flat_optimizer (Adam's moments per array), before ls_iterations (an arena with 4 line-search
+    steps) or before block_mass (MJX's dense mass matrix) reads as config.PREDATED, not as today's
+    default."""
     run_dir, _ = smoke_run
     with open(os.path.join(run_dir, "config.json")) as f:
         old = json.load(f)

@@ -80,6 +80,14 @@ class EnvConfig:
     predicate a GPU evaluates on the host every iteration (mjx_soccer/env/physics.py). The same
     iterations and the same physics (tests/test_env.py). On an H100 the 1v0 training chunk ran at
     1.001x the while loop's speed (benchmarks/RESULTS.md, eighth session): no measurable gain."""
+    block_mass: bool = True
+    """Factor and solve the mass matrix one kinematic tree at a time (the ball's 6 dofs, each
+    walker's 5; it couples nothing across trees) in straight-line elementwise code, instead of MJX's
+    dense Cholesky and triangular solves of the whole matrix (batched cuSOLVER/cuBLAS kernels on a
+    GPU: one factorisation and five solves per physics step). The same physics to float noise
+    (tests/test_env.py; parity: benchmarks/parity_table.py). 1.18x (2v2) and 1.20x (1v1) the
+    match-steps/s on a 2-core CPU (benchmarks/RESULTS.md, eighteenth session). False: MJX's dense
+    path, the arena before 2026-12-17."""
     cone: str = "elliptic"
     """Friction cone: 'elliptic' (dm_control's) or 'pyramidal' (fails the rolling-ball parity test)."""
     implicit_damping: bool = False

@@ -263,7 +263,7 @@ class SoccerEnv:
 
         def substep(d, _):
             model = self.place_stand_ins(match, d.qpos) if self.cfg.nearest_contacts else match
-            d = physics.step(model, d, self.cfg.unroll_solver)
+            d = physics.step(model, d, self.cfg.unroll_solver, self.cfg.block_mass)
             b = self.layout.ball_qpos
             return d, (self._goal(d.qpos[b:b + 3], pitch), self._touches(d))
 
