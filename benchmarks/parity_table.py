@@ -5,6 +5,12 @@
 
 Each --variant is a comma-separated list of EnvConfig options (as env_sps --set takes them),
 compared against dm_control next to the defaults; a ✗ marks a value outside its tolerance.
+
+    python benchmarks/parity_table.py --run-in-offsets 0,0.03,0.06,0.09,0.12,0.15,0.18,0.21 --variant physics_timestep=0.01
+
+plays the "run into ball" scenario from start positions that many metres further back instead
+(the hit then falls on other substeps) and prints the ball's top speed and travel per start,
+their means and each mean over dm_control's.
 """
 
 import os
@@ -25,11 +31,15 @@ def main() -> int:
 
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--variant", action="append", default=[], metavar="KEY=VALUE[,KEY=VALUE]")
+    p.add_argument("--run-in-offsets", default="", metavar="M[,M...]",
+                   help="the run-in scenario from these extra distances behind its start instead")
     args = p.parse_args()
     variants = dict(parity.VARIANTS) if not args.variant else {"default": parity.VARIANTS["default"]}
     for v in args.variant:
         variants[v] = {key: cast_field(EnvConfig, key, value)
                        for key, _, value in (item.partition("=") for item in v.split(","))}
+    if args.run_in_offsets:
+        return run_in_scan(variants, [float(x) for x in args.run_in_offsets.split(",")])
     runners = {label: {(1, 0): parity.MjxRunner(1, 0, **o), (1, 1): parity.MjxRunner(1, 1, **o)}
                for label, o in variants.items()}
     rows = parity.compare(runners, control_timestep=0.05)
@@ -47,6 +57,28 @@ def main() -> int:
                  for label in variants]
         print(f"| {r['scenario']} | {r['quantity']} | {r['dm_control']:.3f} | " + " | ".join(cells)
               + f" | {tol}: {why} |")
+    return 0
+
+
+def run_in_scan(variants: dict, offsets: list[float]) -> int:
+    import numpy as np
+
+    home, away, setup, actions, steps, stats = parity.scenarios(0.05)["run into ball"]
+    (walker,) = setup.walkers
+    setups = [parity.Setup(((walker[0] - d, walker[1], walker[2]),), setup.ball) for d in offsets]
+    env = parity.dm_control_env(home, away, 0.05)
+    results = {"dm_control": [stats(parity.run_dm_control(env, s, actions, steps)) for s in setups]}
+    for label, options in variants.items():
+        runner = parity.MjxRunner(home, away, **options)
+        results[label] = [stats(runner.run(s, actions, steps)) for s in setups]
+    for quantity in ("ball top speed after run-in (m/s)", "ball travel after 3 s (m)"):
+        ref = np.mean([r[quantity] for r in results["dm_control"]])
+        print(f"\n| {quantity}, start offset (m) | " + " | ".join(f"{d:g}" for d in offsets) + " | mean | mean / dm_control's |")
+        print("|---|" + "---|" * (len(offsets) + 2))
+        for label, rows in results.items():
+            values = np.array([r[quantity] for r in rows])
+            print(f"| {label} | " + " | ".join(f"{v:.3f}" for v in values)
+                  + f" | {values.mean():.3f} | {values.mean() / ref - 1:+.1%} |")
     return 0
 
 
