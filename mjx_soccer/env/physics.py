@@ -5,8 +5,9 @@ except at the solver's start. MJX's `solver.solve` builds a warm-start context a
 context, keeps only their costs to pick the better starting acceleration, and then builds the
 chosen context a third time from scratch (`Context.create`: J·qacc, M·qacc and the constraint
 update, cone terms included). Here the chosen one of the two contexts already built is kept (a
-select per field) and only its gradient is computed: the same numbers, bit for bit
-(tests/test_env.py), with one constraint evaluation fewer per physics step.
+select per field) and only its gradient is computed: the same arithmetic, with one constraint
+evaluation fewer per physics step. The test's batched program gives mjx.step's numbers bit for bit
+(tests/test_env.py); XLA may still round differently in another program.
 
 `unroll_solver=True` also runs the solver's iterations as straight-line code instead of MJX's
 while loop, whose predicate a GPU evaluates on the host every iteration: `opt.iterations` copies of
@@ -16,7 +17,7 @@ all are done and keeps the finished ones unchanged). Measured on an H100 (benchm
 eighth session): the 1v0 training chunk ran at 1.001x the while loop's speed, so those round trips
 cost nothing measurable there; the option stays off.
 
-`block_mass=True` factors and solves the mass matrix one kinematic tree at a time (the ball's 6
+`block_mass=True` (EnvConfig's default; this module's functions default to MJX's dense path) factors and solves the mass matrix one kinematic tree at a time (the ball's 6
 dofs, each walker's 5: the matrix couples no dofs of different trees) in straight-line elementwise
 code, instead of MJX's dense nv x nv Cholesky factorisation and triangular solves, which a GPU runs
 as batched cuSOLVER/cuBLAS kernels, one factorisation and five solves (ten triangular solves) per
