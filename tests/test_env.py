@@ -115,8 +115,8 @@ def test_the_physics_step_is_mjx_step_bit_for_bit(compiled):
 
 def test_the_mass_matrix_tree_by_tree(compiled):
     """block_factor / block_solve: the ball's and each walker's block of M, the same factor and
-    solution as a dense Cholesky; the default (block_mass) steps as MJX's dense path to float noise (its parity
-    with dm_control: benchmarks/parity_table.py --variant block_mass=true)."""
+    solution as a dense Cholesky; the default (block_mass) steps as MJX's dense path to float noise
+    (the dense path's parity with dm_control: benchmarks/parity_table.py --variant block_mass=false)."""
     from mjx_soccer.env import physics
 
     c, blocks = compiled(1, 1, block_mass=False), compiled(1, 1)  # MJX's dense path; the default
