@@ -71,7 +71,7 @@ def main(argv=None) -> int:
         return 2
     home, away = {"1v0": (1, 0), "1v1": (1, 1), "2v2": (2, 2)}[args.scenario]
     env = make(home, away, **env_options)
-    STAGES = stages(env.cfg)
+    pipeline = stages(env.cfg)
     state = jax.jit(jax.vmap(env.reset))(jax.random.split(jax.random.PRNGKey(0), args.batch))
     models = jax.vmap(env.match_model)(state.pitch)
     data = state.data
@@ -82,7 +82,7 @@ def main(argv=None) -> int:
         def run(m, d):
             def body(d, _):
                 out = d
-                for _, stage in STAGES[:k]:
+                for _, stage in pipeline[:k]:
                     out = stage(m, out)
                 # Feed every output back, so that nothing is loop-invariant or dead code.
                 bump = 1e-12 * sum(jnp.sum(x) for x in jax.tree.leaves(out)
@@ -93,9 +93,9 @@ def main(argv=None) -> int:
 
     rows, prev = [], _time(prefix(0), (models, data), args.repeats) / args.iters  # the checksum alone
     base = prev
-    for k in range(1, len(STAGES) + 1):
+    for k in range(1, len(pipeline) + 1):
         t = _time(prefix(k), (models, data), args.repeats) / args.iters
-        rows.append((STAGES[k - 1][0], t - prev, t))
+        rows.append((pipeline[k - 1][0], t - prev, t))
         prev = t
     full_step = jax.jit(jax.vmap(env.step))
     actions = jnp.zeros((args.batch, env.num_players, env.action_size))
