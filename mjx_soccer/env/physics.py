@@ -40,7 +40,6 @@ from mujoco.mjx._src import math as _math
 from mujoco.mjx._src import sensor as _sensor
 from mujoco.mjx._src import smooth as _smooth
 from mujoco.mjx._src import solver as _solver
-from mujoco.mjx._src import support as _support
 from mujoco.mjx._src.types import DisableBit, IntegratorType, SolverType
 
 
@@ -106,11 +105,12 @@ def block_solve(m: mjx.Model, upper: jax.Array, x: jax.Array) -> jax.Array:
 
 
 def _gradient(m: mjx.Model, d: mjx.Data, ctx: _solver.Context, block_mass: bool) -> _solver.Context:
-    """solver._update_gradient; with block_mass, CG's M^-1 grad by block_solve."""
+    """solver._update_gradient; with block_mass, CG's M^-1 grad by block_solve (MJX's own solve
+    of it is then unused, and XLA drops it)."""
+    ctx = _solver._update_gradient(m, d, ctx)
     if not block_mass or m.opt.solver != SolverType.CG:
-        return _solver._update_gradient(m, d, ctx)
-    grad = ctx.Ma - d.qfrc_smooth - ctx.qfrc_constraint
-    return ctx.replace(grad=grad, Mgrad=block_solve(m, d._impl.qLD, grad))
+        return ctx
+    return ctx.replace(Mgrad=block_solve(m, d._impl.qLD, ctx.grad))
 
 
 def _initial_context(m: mjx.Model, d: mjx.Data, block_mass: bool = False) -> tuple[mjx.Data, _solver.Context]:
@@ -181,12 +181,12 @@ def factor_mass(m: mjx.Model, d: mjx.Data, block_mass: bool = False) -> mjx.Data
 
 
 def acceleration(m: mjx.Model, d: mjx.Data, block_mass: bool = False) -> mjx.Data:
-    """forward.fwd_acceleration (qfrc_smooth, qacc_smooth); with block_mass M^-1 by block_solve."""
+    """forward.fwd_acceleration (qfrc_smooth, qacc_smooth); with block_mass M^-1 by block_solve
+    (MJX's own solve is then unused, and XLA drops it)."""
+    d = _forward.fwd_acceleration(m, d)
     if not block_mass:
-        return _forward.fwd_acceleration(m, d)
-    qfrc_applied = d.qfrc_applied + _support.xfrc_accumulate(m, d)
-    qfrc_smooth = d.qfrc_passive - d.qfrc_bias + d.qfrc_actuator + qfrc_applied
-    return d.replace(qfrc_smooth=qfrc_smooth, qacc_smooth=block_solve(m, d._impl.qLD, qfrc_smooth))
+        return d
+    return d.replace(qacc_smooth=block_solve(m, d._impl.qLD, d.qfrc_smooth))
 
 
 def forward(m: mjx.Model, d: mjx.Data, unroll_solver: bool = False, block_mass: bool = False) -> mjx.Data:
