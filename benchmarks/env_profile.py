@@ -14,6 +14,12 @@ physics step, so XLA cannot drop a stage whose results no later stage of the pre
 2026-12-15 the checksum read only qpos, qacc and cvel: the collision and constraint stages were
 eliminated from their prefixes and their cost was counted in the solver's row). The checksum's
 own cost is the "checksum (baseline)" prefix, subtracted from the first stage.
+
+`--cost` also prints XLA's cost analysis of each prefix compiled as one physics step (no loop):
+bytes accessed and flops per match, whose differences are each stage's share of the memory
+traffic. They are the compiler's estimates for this backend's fusions (a GPU fuses differently
+from a CPU), not measurements; a memory-bound step runs at about bandwidth / bytes physics steps
+per second. The empty prefix reads the model's per-match fields and copies the state in and out.
 """
 
 from __future__ import annotations
@@ -61,6 +67,8 @@ def main(argv=None) -> int:
     p.add_argument("--batch", type=int, default=16384)
     p.add_argument("--iters", type=int, default=20, help="physics steps per timed call")
     p.add_argument("--repeats", type=int, default=3)
+    p.add_argument("--cost", action="store_true",
+                   help="also XLA's bytes and flops per match of each stage (one more compilation per stage)")
     p.add_argument("--set", action="append", default=[], metavar="OPTION=VALUE",
                    help="an arena option (e.g. block_mass=false: MJX's dense mass matrix)")
     args = p.parse_args(argv)
@@ -114,7 +122,38 @@ def main(argv=None) -> int:
     print(f"{'control step: substeps':>32} {physics / args.batch * 1e9:>30.1f} {physics / t_env:>7.1%}")
     print(f"{'control step: env.step total':>32} {t_env / args.batch * 1e9:>30.1f}")
     print(f"{'env.step match-steps/s':>32} {args.batch / t_env:>30,.0f}")
+    if args.cost:
+        print_cost(pipeline, models, data)
     return 0
+
+
+def stage_costs(pipeline, models, data) -> list[tuple[str, float, float]]:
+    """[(stage, bytes, flops)] per match of one physics step, each the difference of XLA's cost
+    analysis of the prefix that ends with the stage and of the one before it; the first row
+    ("state and model") is the empty prefix."""
+    batch = jax.tree.leaves(data)[0].shape[0]
+    rows, prev = [], (0.0, 0.0)
+    for k in range(len(pipeline) + 1):
+        def run(m, d, k=k):
+            for _, stage in pipeline[:k]:
+                d = stage(m, d)
+            return d
+        cost = jax.jit(jax.vmap(run)).lower(models, data).compile().cost_analysis()
+        cost = cost[0] if isinstance(cost, (list, tuple)) else cost  # a list in older jax
+        now = (cost.get("bytes accessed", 0.0) / batch, cost.get("flops", 0.0) / batch)
+        rows.append((pipeline[k - 1][0] if k else "state and model", now[0] - prev[0], now[1] - prev[1]))
+        prev = now
+    return rows
+
+
+def print_cost(pipeline, models, data) -> None:
+    rows = stage_costs(pipeline, models, data)
+    total = sum(b for _, b, _ in rows)
+    print(f"\nXLA's cost analysis, one physics step per match ({jax.default_backend()}'s fusions; estimates)")
+    print(f"{'stage':>32} {'KB':>9} {'share':>7} {'kflop':>9}")
+    for name, b, f in rows:
+        print(f"{name:>32} {b / 1e3:>9.1f} {b / total:>7.1%} {f / 1e3:>9.1f}")
+    print(f"{'one physics step':>32} {total / 1e3:>9.1f} {1:>7.1%} {sum(f for _, _, f in rows) / 1e3:>9.1f}")
 
 
 if __name__ == "__main__":

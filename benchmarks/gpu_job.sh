@@ -71,7 +71,7 @@
 #               2026-12-15, H100). About 5 minutes.
 #   bestarena   issue 2: env_sps 2v2 and 1v1 at 65,536 matches on any card: the defaults against physics
 #               1/120 s (passes parity) and the arena before the fifteenth session's levers. About 3 minutes. Ran 2026-12-15 on an H100.
-#   arenaprofile  issue 2: benchmarks/env_profile.py, 2v2 at 65,536 matches (stage by stage). About 3 minutes.
+#   arenaprofile  issue 2: benchmarks/env_profile.py --cost, 2v2 at 65,536 matches (stage by stage: time and XLA's bytes). About 4 minutes.
 #   blockmass   issue 2: env_sps 2v2 and 1v1 at 65,536 matches, the defaults (the mass matrix tree by tree,
 #               eighteenth session) against block_mass=false and physics 1/120 s. About 4 minutes.
 #   seeds1v1    issue 3's 1v1 throughput over the seeds of one program: the 1v1 training chunk at the
@@ -314,7 +314,7 @@ done
 arenaprofile() {  # issue 2: where a physics step's time goes on the GPU, with the corrected profile
   # (every stage kept; the second session's GPU profile counted collision and constraints as solver)
 step "env_profile 2v2 at 65,536 matches (the defaults)"
-python3 benchmarks/env_profile.py --scenario 2v2 --batch 65536 2>&1 | quiet >> "$J/env_profile.log"
+python3 benchmarks/env_profile.py --scenario 2v2 --batch 65536 --cost 2>&1 | quiet >> "$J/env_profile.log"
 }
 
 payoff() {  # $1: a folder of snapshots (none or empty: random agents, whose matches all run to the time
