@@ -34,3 +34,8 @@ def command(doc: str, body, argv: list[str] | None, *, needs_args: bool = True) 
     except ConfigError as e:
         print(f"error: {str(e).splitlines()[0]}", file=sys.stderr)
         return 2
+    except OSError as e:  # a path given on the command line: a file where a folder goes, no permission
+        where = f" {e.filename!r}" + (f" -> {e.filename2!r}" if e.filename2 else "") if e.filename else ""
+        why = "a file stands where a folder goes" if isinstance(e, (FileExistsError, NotADirectoryError)) else e.strerror or e
+        print(f"error: cannot use{where}: {why}", file=sys.stderr)
+        return 2

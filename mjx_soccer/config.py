@@ -207,15 +207,18 @@ _FIELDS = {f.name: f for f in dataclasses.fields(TrainConfig)}
 
 
 def parse_number(text: str) -> float:
-    """A number (0.005, 1e-4, inf) or a fraction (physics_timestep=1/120); ValueError if neither."""
+    """A finite number (0.005, 1e-4) or a fraction (physics_timestep=1/120); ValueError if neither
+    (nan and inf included: no option takes them)."""
     try:
-        return float(text)
+        value = float(text)
     except ValueError:
-        pass
-    try:
-        return float(fractions.Fraction(text))
-    except ZeroDivisionError:
-        raise ValueError(f"{text!r} divides by zero") from None
+        try:
+            value = float(fractions.Fraction(text))
+        except ZeroDivisionError:
+            raise ValueError(f"{text!r} divides by zero") from None
+    if not math.isfinite(value):
+        raise ValueError(f"{text!r} is not finite")
+    return value
 
 
 def cast_field(cls, name: str, text: str):
@@ -242,7 +245,7 @@ def cast_field(cls, name: str, text: str):
         try:
             return parse_number(text)
         except ValueError:
-            raise ConfigError(f"{name}={text!r} is not allowed: a number or a fraction like 1/120") from None
+            raise ConfigError(f"{name}={text!r} is not allowed: a finite number or a fraction like 1/120") from None
     if typing.get_origin(hint) is tuple:
         item = typing.get_args(hint)[0]
         try:
@@ -277,6 +280,8 @@ def split_pairs(tokens: list[str], allowed) -> dict[str, str]:
             raise ConfigError(f"argument {tok!r} is not allowed: write key=value (keys: {', '.join(allowed)})")
         if key not in allowed:
             raise ConfigError(f"unknown key {key!r}: allowed keys are {', '.join(allowed)}")
+        if key in pairs:
+            raise ConfigError(f"{key} is given twice ({key}={pairs[key]!r}, {key}={value!r}): give each key once")
         pairs[key] = value
     return pairs
 

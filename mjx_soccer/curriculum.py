@@ -40,8 +40,8 @@ class CurriculumConfig:
     @property
     def stage_list(self) -> list[str]:
         stages = [s for s in self.stages.split(",") if s]
-        if not stages or any(s not in STAGES for s in stages) or stages != sorted(stages, key=ORDER.index):
-            raise ConfigError(f"stages={self.stages!r} is not allowed: a comma-separated ordered subset of {ORDER}")
+        if not stages or any(s not in STAGES for s in stages) or stages != sorted(set(stages), key=ORDER.index):
+            raise ConfigError(f"stages={self.stages!r} is not allowed: a comma-separated ordered subset of {ORDER}, each stage once")
         return stages
 
 

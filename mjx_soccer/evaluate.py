@@ -135,6 +135,9 @@ def evaluate(sources: list[str], cfg: EvaluateConfig, log=print) -> dict:
         view_indices(net, 0, size, size - 1)
     except ValueError as e:
         raise ConfigError(str(e)) from None
+    if len(team_names) < 2:
+        raise ConfigError(f"sources {sources!r} give {len(team_names)} competitor ({team_names[0]}): a payoff "
+                          f"needs at least two (more sources, or teams=all in 2v2)")
     log(f"[evaluate] {len(team_names)} competitors in {cfg.format}, {cfg.episodes} matches per pairing")
     payoff, pairings = payoff_matrix(matches, params, teams, jax.random.PRNGKey(cfg.seed), cfg.episodes,
                                      ordered=cfg.ordered)

@@ -12,7 +12,7 @@ import json
 import os
 import sys
 
-from mjx_soccer.cli import command, options
+from mjx_soccer.cli import command, options, split
 from mjx_soccer.config import ConfigError
 
 
@@ -20,7 +20,10 @@ def main(argv: list[str] | None = None) -> int:
     def body(args):
         from mjx_soccer.evaluation.selection import SelectionConfig, select
 
-        run_dir, tokens = args[0], args[1:]
+        positional, tokens = split(args)
+        if len(positional) != 1:
+            raise ConfigError(f"arguments {positional!r} are not allowed: one RUN_DIR, then key=value options")
+        run_dir = positional[0]
         if not os.path.isfile(os.path.join(run_dir, "config.json")):
             raise ConfigError(f"run directory {run_dir!r} is not allowed: it holds no config.json of a training run")
         cfg = options(SelectionConfig, tokens)

@@ -175,6 +175,11 @@ def test_evaluate_writes_payoffs_ratings_and_metrics(curriculum_run, tmp_path):
     (evaluate.main, ["format=3v3", "x.msgpack"], "format='3v3'"),
     (evaluate.main, ["/no/such/file.msgpack"], "source '/no/such/file.msgpack' does not exist: a run"),
     (select.main, ["/no/such/run"], "holds no config.json"),
+    (select.main, ["task_episodes=5"], "arguments [] are not allowed: one RUN_DIR"),
+    (curriculum.main, ["stages=1v0,1v0"], "stages='1v0,1v0' is not allowed"),
+    (curriculum.main, ["root=" + __file__, "preset=smoke"], "a file stands where a folder goes"),
+    (evaluate.main, ["shipped:1v1", "format=1v1", "format=2v2"], "format is given twice"),
+    (evaluate.main, ["shipped:1v1"], "give 1 competitor (shipped:1v1): a payoff needs at least two"),
 ])
 def test_bad_input_exits_2_with_one_line(main, args, needle, capsys):
     assert main(args) == 2

@@ -64,6 +64,8 @@ def test_same_key_same_result(compiled):
     (dict(home=1, away=1, pitch="huge"), "pitch='huge'"),
     (dict(home=1, away=1, colour="red"), "'colour'"),
     (dict(home=1, away=1, solver="pgs"), "solver='pgs' is not allowed: one of ('newton', 'cg')"),
+    (dict(home=1, away=1, nearest_contacts="false"), "nearest_contacts='false' is not allowed: True or False"),
+    (dict(home=1, away=1, time_limit=float("inf")), "time_limit=inf is not allowed"),
 ])
 def test_bad_arguments_are_named(kwargs, needle):
     with pytest.raises(ValueError) as err:

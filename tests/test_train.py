@@ -70,8 +70,8 @@ def _tensorboard_scalars(logdir: str) -> dict[str, list[tuple[int, float]]]:
     (["stage=3v3"], "stage='3v3'"),
     (["preset=huge"], "preset 'huge'"),
     (["control_timestep=0.033"], "control_timestep=0.033"),
-    (["physics_timestep=1/0"], "physics_timestep='1/0' is not allowed: a number or a fraction like 1/120"),
-    (["gamma=high"], "gamma='high' is not allowed: a number or a fraction like 1/120"),
+    (["physics_timestep=1/0"], "physics_timestep='1/0' is not allowed: a finite number or a fraction like 1/120"),
+    (["gamma=high"], "gamma='high' is not allowed: a finite number or a fraction like 1/120"),
     (["es"], "argument 'es'"),
     (["num_seeds=2", "lr_per_seed=1e-4"], "lr_per_seed=(0.0001,) is not allowed: one learning rate per seed: 2"),
     (["lr_per_seed=fast"], "lr_per_seed='fast' is not allowed: comma-separated floats like 1e-4,3e-4"),
@@ -79,6 +79,9 @@ def _tensorboard_scalars(logdir: str) -> dict[str, list[tuple[int, float]]]:
     (["n_step=0"], "n_step=0 is not allowed: a positive integer"),
     (["ls_iterations=0"], "ls_iterations=0 is not allowed: a positive integer"),
     (["preset=smoke", "n_step=600"], "n_step=600 is not allowed: at most buffer_size / num_envs = 512"),
+    (["num_envs=abc", "num_envs=8"], "num_envs is given twice (num_envs='abc', num_envs='8')"),
+    (["preset=smoke", "time_limit=inf"], "time_limit='inf' is not allowed: a finite number"),
+    (["preset=smoke", "run_dir=" + __file__], f"cannot use {__file__!r}: a file stands where a folder goes"),
 ])
 def test_bad_overrides_exit_2_with_one_line(args, needle, capsys):
     assert train.main(args) == 2

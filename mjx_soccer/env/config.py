@@ -5,6 +5,8 @@ from __future__ import annotations
 import dataclasses
 import math
 
+import numpy as np
+
 # Team sizes the arena supports (the paper's curriculum uses 1v0, 1v1 and 2v2).
 SUPPORTED_HOME = (1, 2)
 SUPPORTED_AWAY = (0, 1, 2)
@@ -114,7 +116,10 @@ class EnvConfig:
         if abs(ratio - round(ratio)) > 1e-6 or round(ratio) < 1:
             _fail("control_timestep", self.control_timestep,
                   f"a whole multiple of physics_timestep={self.physics_timestep}")
-        if self.time_limit is not None and not (self.time_limit >= self.control_timestep):
+        for f in dataclasses.fields(self):  # a bool option given as 'false' (a true string) or 0
+            if f.type in ("bool", bool) and not isinstance(getattr(self, f.name), (bool, np.bool_)):
+                _fail(f.name, getattr(self, f.name), "True or False")
+        if self.time_limit is not None and not (math.isfinite(self.time_limit) and self.time_limit >= self.control_timestep):
             _fail("time_limit", self.time_limit, f"None or at least control_timestep={self.control_timestep}")
         if self.pitch not in PITCH_RANGES:
             _fail("pitch", self.pitch, f"one of {tuple(PITCH_RANGES)}")
