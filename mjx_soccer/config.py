@@ -162,13 +162,17 @@ class TrainConfig:
         if not 0 < self.snapshot_fraction <= 1:
             bad("snapshot_fraction", "in (0, 1]")
         if any(h < 1 for h in self.head_sizes + self.trunk_sizes) or not self.head_sizes or not self.trunk_sizes:
-            bad("head_sizes" if not all(h >= 1 for h in self.head_sizes) else "trunk_sizes", "positive layer sizes")
+            bad("head_sizes" if not self.head_sizes or min(self.head_sizes) < 1 else "trunk_sizes",
+                "one or more positive layer sizes")
         try:
             self.env_config()
-            self.env_config(control_timestep=self.eval_control_timestep)
             self.td3_config()
         except ValueError as e:
             raise ConfigError(str(e)) from None
+        try:
+            self.env_config(control_timestep=self.eval_control_timestep)
+        except ValueError as e:  # EnvConfig names it control_timestep
+            raise ConfigError(str(e).replace("control_timestep=", "eval_control_timestep=", 1)) from None
 
     # Derived.
     @property

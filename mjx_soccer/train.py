@@ -30,6 +30,8 @@ def load_opponents(cfg: TrainConfig):
     Raises ConfigError when the stage needs an opponent and cfg.opponent is missing or unusable."""
     home, away = cfg.teams
     if not away:
+        if cfg.opponent:
+            raise ConfigError(f"opponent={cfg.opponent!r} is not allowed in stage={cfg.stage}: it has no opponent")
         return None, None, []
     if not cfg.opponent:
         prev = {1: "1v0", 2: "1v1"}[away]
@@ -65,21 +67,23 @@ def run(cfg: TrainConfig, *, max_chunks: int | None = None, log=print) -> dict:
 
     opponents, opponent_net, opponent_names = load_opponents(cfg)  # a bad opponent fails before any write
     run_dir = cfg.resolved_run_dir
-    os.makedirs(run_dir, exist_ok=True)
     config_path = os.path.join(run_dir, "config.json")
     if os.path.exists(config_path):
         with open(config_path) as f:
-            old = from_dict(json.load(f))
+            try:
+                old = from_dict(json.load(f))
+            except ValueError as e:
+                raise ConfigError(f"run_dir={run_dir!r} holds a config.json that is not a run's: {e}") from None
         changed = [k for k, v in to_dict(cfg).items() if to_dict(old).get(k) != v and k != "preset"]
         if changed:
             raise ConfigError(f"run_dir={run_dir!r} holds a run with other settings ({', '.join(changed)}): "
                               f"use the same settings to resume or another run_dir")
-    checkpoint.write_json(config_path, to_dict(cfg))
-
     try:
         trainer = Trainer(cfg, opponent_net)
-    except ValueError as e:  # devices that do not divide the sizes
+    except ValueError as e:  # devices that do not divide the sizes: refused before anything is written
         raise ConfigError(str(e)) from None
+    os.makedirs(run_dir, exist_ok=True)
+    checkpoint.write_json(config_path, to_dict(cfg))
     layout_path = os.path.join(run_dir, "layout.json")  # the checkpoint's shapes depend on the device count
     if os.path.exists(layout_path):
         with open(layout_path) as f:
@@ -204,7 +208,11 @@ def main(argv: list[str] | None = None) -> int:
         cfg = parse_overrides(args)
         if cfg.distributed:  # before any JAX computation (run's first step loads the opponents)
             import jax
-            jax.distributed.initialize()
+            try:
+                jax.distributed.initialize()
+            except ValueError as e:  # no cluster found in the environment
+                raise ConfigError(f"distributed=true is not allowed here: {str(e).splitlines()[0]} (a multi-host "
+                                  f"launcher such as SLURM sets it; one machine needs distributed=false)") from None
         print(json.dumps(run(cfg), default=str))
     return command(__doc__, body, argv, needs_args=False)
 

@@ -79,6 +79,9 @@ def _tensorboard_scalars(logdir: str) -> dict[str, list[tuple[int, float]]]:
     (["n_step=0"], "n_step=0 is not allowed: a positive integer"),
     (["ls_iterations=0"], "ls_iterations=0 is not allowed: a positive integer"),
     (["preset=smoke", "n_step=600"], "n_step=600 is not allowed: at most buffer_size / num_envs = 512"),
+    (["head_sizes="], "head_sizes=() is not allowed: one or more positive layer sizes"),
+    (["eval_control_timestep=0.033"], "eval_control_timestep=0.033 is not allowed: a whole multiple"),
+    (["opponent=shipped:1v0"], "opponent='shipped:1v0' is not allowed in stage=1v0: it has no opponent"),
     (["num_envs=abc", "num_envs=8"], "num_envs is given twice (num_envs='abc', num_envs='8')"),
     (["preset=smoke", "time_limit=inf"], "time_limit='inf' is not allowed: a finite number"),
     (["preset=smoke", "run_dir=" + __file__], f"cannot use {__file__!r}: a file stands where a folder goes"),
@@ -87,6 +90,26 @@ def test_bad_overrides_exit_2_with_one_line(args, needle, capsys):
     assert train.main(args) == 2
     err = capsys.readouterr().err.strip()
     assert needle in err and "\n" not in err and "Traceback" not in err
+
+
+def test_distributed_without_a_cluster_is_one_line():
+    r = subprocess.run([sys.executable, "-m", "mjx_soccer.train", "preset=smoke", "distributed=true"], cwd=ROOT,
+                       capture_output=True, text=True, timeout=300, env=dict(os.environ, JAX_PLATFORMS="cpu"))
+    assert r.returncode == 2 and r.stdout == "" and r.stderr.count("\n") == 1
+    assert r.stderr.startswith("error: distributed=true is not allowed here:")
+
+
+def test_a_refused_run_writes_nothing(tmp_path, capsys):
+    """Settings refused once the trainer is built (devices that are not there) leave no run behind
+    that a corrected command would then refuse to resume; a broken config.json is named."""
+    run_dir = tmp_path / "run"
+    assert train.main(["preset=smoke", "devices=64", f"run_dir={run_dir}"]) == 2
+    assert "devices=64 is not allowed" in capsys.readouterr().err and not run_dir.exists()
+    run_dir.mkdir()
+    (run_dir / "config.json").write_text("{not json")
+    assert train.main(["preset=smoke", f"run_dir={run_dir}"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert f"run_dir={str(run_dir)!r} holds a config.json that is not a run's" in err and "\n" not in err
 
 
 def test_a_bad_override_from_the_shell_prints_one_line_in_all():
