@@ -72,7 +72,7 @@ def run(cfg: TrainConfig, *, max_chunks: int | None = None, log=print) -> dict:
         with open(config_path) as f:
             try:
                 old = from_dict(json.load(f))
-            except ValueError as e:
+            except (ValueError, TypeError) as e:  # not JSON, not an object, or settings refused today
                 raise ConfigError(f"run_dir={run_dir!r} holds a config.json that is not a run's: {e}") from None
         changed = [k for k, v in to_dict(cfg).items() if to_dict(old).get(k) != v and k != "preset"]
         if changed:
