@@ -82,7 +82,7 @@ def test_every_benchmark_runs_at_tiny_sizes(capsys, tmp_path):
     assert other["x_first"] == other["match_sps"] / first["match_sps"]
     capsys.readouterr()
     assert env_profile.main(["--scenario", "1v0", "--batch", "4", "--iters", "2", "--repeats", "1", "--cost"]) == 0
-    out = capsys.readouterr().out
+    out, cost = capsys.readouterr().out.split("XLA's cost analysis")
     # Each stage's row (us per physics step per 1k matches, a difference of two timings: at this
     # size any one of them may come out negative), then the whole physics step, which may not.
     names = {name for name, _ in env_profile.stages(EnvConfig())}
@@ -93,7 +93,6 @@ def test_every_benchmark_runs_at_tiny_sizes(capsys, tmp_path):
     assert _number(out.split("one physics step (sum)")[1].split()[0]) > 0, out
     assert _number(out.split("env.step match-steps/s")[1].split()[0]) > 0
     # --cost: XLA's bytes per match of each stage, and of the whole step, which holds the state
-    cost = out.split("XLA's cost analysis")[1]
     kb = {line.rsplit(None, 3)[0].strip(): _number(line.split()[-3]) for line in cost.splitlines()
           if line.strip().startswith(tuple(names) + ("state and model", "one physics step"))}
     assert set(kb) == names | {"state and model", "one physics step"}, cost
