@@ -63,5 +63,6 @@ def bench_trainer(stage: str, num_envs: int, batch_size: int, updates: int, *, n
 
     tokens = [f"stage={stage}", f"num_envs={num_envs}", f"batch_size={batch_size}", f"updates_per_iter={updates}",
               f"num_seeds={num_seeds}", *([f"buffer_size={buffer_size}"] if buffer_size else []),
-              "random_steps=0", "learning_starts=0", f"total_steps={num_envs * 1000}", *overrides]
-    return Trainer(parse_overrides(tokens))
+              "random_steps=0", "learning_starts=0", f"total_steps={num_envs * 1000}"]
+    given = {t.partition("=")[0] for t in overrides}  # an override replaces the shape's own setting
+    return Trainer(parse_overrides([t for t in tokens if t.partition("=")[0] not in given] + list(overrides)))
