@@ -40,6 +40,8 @@ from mjx_soccer.env import make  # noqa: E402
 from mjx_soccer.config import parse_number  # noqa: E402
 from mjx_soccer.env.config import EnvConfig  # noqa: E402
 
+from benchmarks.timing import non_negative_int, positive_int, positive_ints, refuse  # noqa: E402
+
 SCENARIOS = {"1v0": (1, 0), "1v1": (1, 1), "2v2": (2, 2)}
 
 
@@ -142,9 +144,9 @@ def bench_dm_control(scenario: str, steps: int, control_timestep: float) -> dict
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--scenarios", default="1v0,1v1,2v2")
-    p.add_argument("--batch-sizes", default="1024,4096,16384,32768")
-    p.add_argument("--steps", type=int, default=100, help="control steps per timed rollout")
-    p.add_argument("--repeats", type=int, default=3)
+    p.add_argument("--batch-sizes", type=positive_ints, default="1024,4096,16384,32768")
+    p.add_argument("--steps", type=positive_int, default=100, help="control steps per timed rollout")
+    p.add_argument("--repeats", type=positive_int, default=3)
     p.add_argument("--control-timestep", type=parse_number, default=0.05)
     p.add_argument("--physics-timestep", type=parse_number, default=EnvConfig.physics_timestep,
                    help="a number or a fraction: 0.005 (the default), 1/120")
@@ -155,24 +157,25 @@ def main(argv=None) -> int:
                    help="any other env option, e.g. --set implicit_damping=true (repeatable)")
     p.add_argument("--against", action="append", default=[], metavar="OPTION=VALUE[,OPTION=VALUE]",
                    help="another arena timed interleaved with the first (repeatable)")
-    p.add_argument("--dm-control-steps", type=int, default=200, help="0 skips dm_control")
+    p.add_argument("--dm-control-steps", type=non_negative_int, default=200, help="0 skips dm_control")
     p.add_argument("--json", default=None, help="append one JSON line per measurement here")
     args = p.parse_args(argv)
     env_options = dict(control_timestep=args.control_timestep, physics_timestep=args.physics_timestep,
                        solver_iterations=args.solver_iterations, ls_iterations=args.ls_iterations,
                        cone=args.cone)
-    try:
-        env_options |= parse_env_options(args.set)
-        against = [parse_env_options(spec.split(",")) for spec in args.against]
-    except ValueError as e:
-        print(f"error: {e}", file=sys.stderr)
-        return 2
     scenarios = [s for s in args.scenarios.split(",") if s]
     for s in scenarios:
         if s not in SCENARIOS:
-            print(f"error: scenario {s!r} is not allowed: one of {sorted(SCENARIOS)}", file=sys.stderr)
-            return 2
-    batches = [int(b) for b in args.batch_sizes.split(",") if b]
+            return refuse(f"scenario {s!r} is not allowed: one of {sorted(SCENARIOS)}")
+    try:
+        env_options |= parse_env_options(args.set)
+        against = [parse_env_options(spec.split(",")) for spec in args.against]
+        for s in scenarios:  # every arena's settings checked before any is compiled
+            for options in [env_options] + [env_options | a for a in against]:
+                EnvConfig(**dict(zip(("home", "away"), SCENARIOS[s])), **options)
+    except (ValueError, TypeError) as e:  # TypeError: home= or away= given as an option
+        return refuse(e)
+    batches = args.batch_sizes
     device = jax.devices()[0]
     print(f"# device: {device.device_kind} ({device.platform}), jax {jax.__version__}, host {platform.node()}")
     print(f"# options: {env_options}, steps/rollout {args.steps}")
@@ -220,6 +223,8 @@ def _parse_option(name: str, value: str):
     fields = {f.name for f in dataclasses.fields(EnvConfig)}
     if name not in fields:
         raise ValueError(f"env option {name!r} is not allowed: one of {sorted(fields)}")
+    if name in ("home", "away"):
+        raise ValueError(f"env option {name!r} is not allowed here: the team sizes come from the scenario")
     return cast_field(EnvConfig, name, value)
 
 

@@ -23,23 +23,29 @@ configure_cpu_threads()
 from mjx_soccer import parity  # noqa: E402
 
 
-def main() -> int:
+def main(argv=None) -> int:
     import argparse
 
-    from mjx_soccer.config import cast_field
+    from benchmarks.env_sps import parse_env_options
+    from benchmarks.timing import refuse
+    from mjx_soccer.config import parse_number
     from mjx_soccer.env.config import EnvConfig
 
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--variant", action="append", default=[], metavar="KEY=VALUE[,KEY=VALUE]")
     p.add_argument("--run-in-offsets", default="", metavar="M[,M...]",
                    help="the run-in scenario from these extra distances behind its start instead")
-    args = p.parse_args()
+    args = p.parse_args(argv)
     variants = dict(parity.VARIANTS) if not args.variant else {"default": parity.VARIANTS["default"]}
-    for v in args.variant:
-        variants[v] = {key: cast_field(EnvConfig, key, value)
-                       for key, _, value in (item.partition("=") for item in v.split(","))}
-    if args.run_in_offsets:
-        return run_in_scan(variants, [float(x) for x in args.run_in_offsets.split(",")])
+    try:
+        for v in args.variant:
+            variants[v] = parse_env_options(v.split(","))
+            EnvConfig(home=1, away=1, **variants[v])
+        offsets = [parse_number(x) for x in args.run_in_offsets.split(",") if x.strip()]
+    except ValueError as e:
+        return refuse(e)
+    if offsets:
+        return run_in_scan(variants, offsets)
     runners = {label: {(1, 0): parity.MjxRunner(1, 0, **o), (1, 1): parity.MjxRunner(1, 1, **o)}
                for label, o in variants.items()}
     rows = parity.compare(runners, control_timestep=0.05)

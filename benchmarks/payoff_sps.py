@@ -30,7 +30,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 from benchmarks.env_sps import parse_env_options  # noqa: E402
-from benchmarks.timing import compile_clock  # noqa: E402
+from benchmarks.timing import compile_clock, positive_int, refuse  # noqa: E402
 from mjx_soccer.runtime import configure_cpu_threads  # noqa: E402
 
 configure_cpu_threads()
@@ -48,8 +48,13 @@ def population(args):
     if args.pool:
         files = sorted(glob.glob(os.path.join(args.pool, "*.msgpack")))
         if not files:
-            raise SystemExit(f"error: --pool {args.pool!r} holds no *.msgpack policy files")
-        loaded = [load_agents(f) for f in files]  # (params [N, ...], net, meta, names): N seeds x learners
+            raise ValueError(f"--pool {args.pool!r} holds no *.msgpack policy files")
+        loaded = []
+        for f in files:
+            try:
+                loaded.append(load_agents(f))
+            except Exception as e:  # msgpack's and flax's errors do not name the file
+                raise ValueError(f"--pool file {f!r} is not a policy file: {str(e).splitlines()[0]}") from None  # (params [N, ...], net, meta, names): N seeds x learners
         every = [(j, i, f"{os.path.basename(f)}:{name}") for j, (f, (_, _, _, names)) in enumerate(zip(files, loaded))
                  for i, name in enumerate(names)]
         picks = [every[k] for k in np.linspace(0, len(every) - 1, args.agents).round().astype(int)]
@@ -64,22 +69,26 @@ def population(args):
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--pool", default="", help="a folder of policy files (a run's snapshots/)")
-    p.add_argument("--agents", type=int, default=16)
-    p.add_argument("--episodes", type=int, default=1000)
+    p.add_argument("--agents", type=positive_int, default=16)
+    p.add_argument("--episodes", type=positive_int, default=1000)
     p.add_argument("--format", default="1v1", choices=["1v1", "2v2"])
-    p.add_argument("--slots", type=int, default=16384)
+    p.add_argument("--slots", type=positive_int, default=16384)
     p.add_argument("--ordered", action="store_true", help="also time every ordered pairing")
     p.add_argument("--set", action="append", default=[], metavar="OPTION=VALUE",
                    help="an arena option for the matches (e.g. physics_timestep=1/120)")
     args = p.parse_args(argv)
     try:
         env_options = parse_env_options(args.set)
+        size = int(args.format[0])
+        EnvConfig(home=size, away=size, **env_options)
     except ValueError as e:
-        print(f"error: {e}", file=sys.stderr)
-        return 2
+        return refuse(e)
     dev = jax.devices()[0]
     print(f"# device: {dev.device_kind} ({dev.platform}), jax {jax.__version__}; arena options {env_options or 'default'}")
-    params, net, names = population(args)
+    try:
+        params, net, names = population(args)
+    except ValueError as e:
+        return refuse(e)
     n = int(args.format[0])
     teams = [(i,) * n for i in range(len(names))]
     matches = Matches(EnvConfig(home=n, away=n, **env_options), net, net, slots=args.slots)

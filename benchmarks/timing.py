@@ -1,12 +1,45 @@
-"""What the benchmarks share: timing a blocking call, where compilation's time goes, and the
-trainer of a benchmark shape."""
+"""What the benchmarks share: timing a blocking call, where compilation's time goes, the
+trainer of a benchmark shape, and the checks of their arguments."""
 
 from __future__ import annotations
 
+import argparse
 import collections
 import contextlib
 import statistics
+import sys
 import time
+
+
+def positive_int(text: str) -> int:
+    """argparse type: an integer >= 1 (argparse prints its usage and the error, exit code 2)."""
+    try:
+        value = int(text.replace("_", ""))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not allowed: a positive integer") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"{text!r} is not allowed: a positive integer")
+    return value
+
+
+def non_negative_int(text: str) -> int:
+    """argparse type: an integer >= 0 (0 to skip a part)."""
+    value = positive_int(text) if text.strip() not in ("0", "-0") else 0
+    return value
+
+
+def positive_ints(text: str) -> list[int]:
+    """argparse type: comma-separated positive integers (1024,4096)."""
+    values = [positive_int(t) for t in text.split(",") if t.strip()]
+    if not values:
+        raise argparse.ArgumentTypeError(f"{text!r} is not allowed: comma-separated positive integers")
+    return values
+
+
+def refuse(message: str) -> int:
+    """Prints `error: message` (its first line) to stderr; returns the exit code 2 for main."""
+    print(f"error: {str(message).splitlines()[0]}", file=sys.stderr)
+    return 2
 
 # jax.monitoring's duration events of one compilation, as (event, column name): tracing to a jaxpr
 # (Python), lowering it to StableHLO, XLA's compilation for the backend.
@@ -58,11 +91,19 @@ def bench_trainer(stage: str, num_envs: int, batch_size: int, updates: int, *, n
     """The Trainer of a benchmark shape: learning from the first iteration (no random phase, no
     wait for learning_starts); buffer_size None keeps the stage's (configs/); overrides are
     further key=value tokens."""
-    from mjx_soccer.config import parse_overrides
     from mjx_soccer.training.loop import Trainer
+
+    return Trainer(bench_config(stage, num_envs, batch_size, updates, num_seeds=num_seeds,
+                                buffer_size=buffer_size, overrides=overrides))
+
+
+def bench_config(stage: str, num_envs: int, batch_size: int, updates: int, *, num_seeds: int = 1,
+                 buffer_size: int | None = None, overrides=()):
+    """bench_trainer's TrainConfig (ConfigError, a ValueError, naming a bad setting)."""
+    from mjx_soccer.config import parse_overrides
 
     tokens = [f"stage={stage}", f"num_envs={num_envs}", f"batch_size={batch_size}", f"updates_per_iter={updates}",
               f"num_seeds={num_seeds}", *([f"buffer_size={buffer_size}"] if buffer_size else []),
               "random_steps=0", "learning_starts=0", f"total_steps={num_envs * 1000}"]
     given = {t.partition("=")[0] for t in overrides}  # an override replaces the shape's own setting
-    return Trainer(parse_overrides([t for t in tokens if t.partition("=")[0] not in given] + list(overrides)))
+    return parse_overrides([t for t in tokens if t.partition("=")[0] not in given] + list(overrides))

@@ -40,7 +40,7 @@ from mjx_soccer.runtime import configure_cpu_threads  # noqa: E402
 
 configure_cpu_threads()
 
-from benchmarks.timing import bench_trainer, timed  # noqa: E402
+from benchmarks.timing import bench_config, bench_trainer, positive_int, refuse, timed  # noqa: E402
 from mjx_soccer.training.loop import Trainer  # noqa: E402
 
 
@@ -151,20 +151,25 @@ def summarize_trace(trace_dir: str, top: int) -> dict:
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--stage", default="1v0", choices=("1v0", "1v1", "2v2"))
-    p.add_argument("--num-envs", type=int, default=1024)
-    p.add_argument("--batch-size", type=int, default=4096)
-    p.add_argument("--updates", type=int, default=64, help="updates per iteration per learner")
-    p.add_argument("--num-seeds", type=int, default=1)
-    p.add_argument("--buffer-size", type=int, default=None, help="default: the stage's (configs/)")
-    p.add_argument("--iters", type=int, default=10, help="iterations per timed chunk")
-    p.add_argument("--repeats", type=int, default=3)
+    p.add_argument("--num-envs", type=positive_int, default=1024)
+    p.add_argument("--batch-size", type=positive_int, default=4096)
+    p.add_argument("--updates", type=positive_int, default=64, help="updates per iteration per learner")
+    p.add_argument("--num-seeds", type=positive_int, default=1)
+    p.add_argument("--buffer-size", type=positive_int, default=None, help="default: the stage's (configs/)")
+    p.add_argument("--iters", type=positive_int, default=10, help="iterations per timed chunk")
+    p.add_argument("--repeats", type=positive_int, default=3)
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="any TrainConfig override")
     p.add_argument("--parts", default="all", choices=("all", "chunk"),
                    help="chunk: time only the whole chunk (one compilation instead of five)")
     p.add_argument("--trace", default="", help="write a jax.profiler trace of one chunk here and summarise it")
-    p.add_argument("--top", type=int, default=15, help="kernels listed from the trace")
+    p.add_argument("--top", type=positive_int, default=15, help="kernels listed from the trace")
     p.add_argument("--json", default="", help="append the result as one JSON line to this file")
     args = p.parse_args(argv)
+    try:  # the shape and --set checked before anything compiles
+        bench_config(args.stage, args.num_envs, args.batch_size, args.updates, num_seeds=args.num_seeds,
+                     buffer_size=args.buffer_size, overrides=args.set)
+    except ValueError as e:  # ConfigError
+        return refuse(e)
     dev = jax.devices()[0]
     print(f"# device: {dev.device_kind} ({dev.platform}), jax {jax.__version__}, "
           f"matmul precision {jax.config.jax_default_matmul_precision or 'default'}, "

@@ -23,7 +23,7 @@ from mjx_soccer.runtime import configure_cpu_threads  # noqa: E402
 
 configure_cpu_threads()
 from benchmarks.env_sps import bench_mjx  # noqa: E402
-from benchmarks.timing import bench_trainer, timed  # noqa: E402
+from benchmarks.timing import bench_config, bench_trainer, positive_int, refuse, timed  # noqa: E402
 
 
 def bench_stage(stage, args) -> dict:
@@ -48,18 +48,24 @@ def bench_stage(stage, args) -> dict:
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--stages", default="1v0,1v1,2v2")
-    p.add_argument("--num-envs", type=int, default=1024)
-    p.add_argument("--batch-size", type=int, default=4096)
-    p.add_argument("--updates", type=int, default=64, help="updates per iteration per learner")
-    p.add_argument("--buffer-size", type=int, default=1_000_000)
-    p.add_argument("--iters", type=int, default=20, help="iterations per timed chunk")
-    p.add_argument("--repeats", type=int, default=3)
+    p.add_argument("--num-envs", type=positive_int, default=1024)
+    p.add_argument("--batch-size", type=positive_int, default=4096)
+    p.add_argument("--updates", type=positive_int, default=64, help="updates per iteration per learner")
+    p.add_argument("--buffer-size", type=positive_int, default=1_000_000)
+    p.add_argument("--iters", type=positive_int, default=20, help="iterations per timed chunk")
+    p.add_argument("--repeats", type=positive_int, default=3)
     args = p.parse_args(argv)
+    stages = [s for s in args.stages.split(",") if s]
+    try:  # every stage's settings checked before any is compiled
+        for stage in stages:
+            bench_config(stage, args.num_envs, args.batch_size, args.updates, buffer_size=args.buffer_size)
+    except ValueError as e:  # ConfigError
+        return refuse(e)
     dev = jax.devices()[0]
     print(f"# device: {dev.device_kind} ({dev.platform}), jax {jax.__version__}")
     print(f"\n{'stage':>5} {'envs':>6} {'batch':>6} {'upd/it':>6} {'reuse':>6} {'compile s':>9} "
           f"{'env steps/s':>12} {'updates/s':>10} {'env-only/s':>12} {'env-only / training':>19}")
-    for stage in [s for s in args.stages.split(",") if s]:  # each row printed as soon as it is measured
+    for stage in stages:  # each row printed as soon as it is measured
         r = bench_stage(stage, args)
         print(f"{r['stage']:>5} {r['num_envs']:>6} {r['batch']:>6} {r['updates_per_iter']:>6} {r['reuse']:>6.0f} "
               f"{r['compile_s']:>9.1f} {r['env_sps']:>12,.0f} {r['updates_per_s']:>10,.0f} "

@@ -13,7 +13,7 @@ import pytest
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, ROOT)
 
-from benchmarks import env_profile, env_sps, payoff_sps, train_profile, train_sps  # noqa: E402
+from benchmarks import env_profile, env_sps, parity_table, payoff_sps, train_profile, train_sps  # noqa: E402
 from mjx_soccer.env import EnvConfig  # noqa: E402
 
 
@@ -130,3 +130,45 @@ def test_payoff_sps_names_a_bad_arena_option(capsys):
     assert payoff_sps.main(["--set", "colour=red"]) == 2
     err = capsys.readouterr().err
     assert "env option 'colour' is not allowed" in err and "\n" == err[-1] and err.count("\n") == 1
+
+
+@pytest.mark.parametrize("main, args, needle", [
+    (env_sps.main, ["--scenarios", "1v1", "--control-timestep", "0.033"], "control_timestep=0.033 is not allowed"),
+    (env_sps.main, ["--set", "home=3"], "env option 'home' is not allowed here: the team sizes come from the scenario"),
+    (env_sps.main, ["--scenarios", "1v1", "--against", "cone=round"], "cone='round' is not allowed"),
+    (train_sps.main, ["--stages", "1v0,3v3"], "stage='3v3' is not allowed"),
+    (train_sps.main, ["--batch-size", "100000000"], "batch_size"),
+    (train_profile.main, ["--set", "colour=red"], "unknown key 'colour'"),
+    (train_profile.main, ["--set", "num_envs=abc"], "num_envs='abc' is not allowed"),
+    (payoff_sps.main, ["--pool", "/no/such/pool"], "--pool '/no/such/pool' holds no *.msgpack policy files"),
+    (payoff_sps.main, ["--set", "control_timestep=0.033"], "control_timestep=0.033 is not allowed"),
+    (parity_table.main, ["--variant", "colour=red"], "env option 'colour' is not allowed"),
+    (parity_table.main, ["--run-in-offsets", "0,abc"], "'abc'"),
+])
+def test_benchmarks_refuse_bad_settings_in_one_line(main, args, needle, capsys):
+    """Checked before anything compiles: exit code 2 and one line, no traceback."""
+    assert main(args) == 2
+    err = capsys.readouterr().err
+    assert needle in err and err.count("\n") == 1 and "Traceback" not in err, err
+
+
+@pytest.mark.parametrize("main, args", [
+    (env_sps.main, ["--batch-sizes", "1024,0"]),
+    (env_sps.main, ["--steps", "-5"]),
+    (train_sps.main, ["--num-envs", "0"]),
+    (train_profile.main, ["--iters", "0"]),
+    (payoff_sps.main, ["--slots", "0"]),
+    (payoff_sps.main, ["--episodes", "0"]),
+])
+def test_benchmark_sizes_are_positive_integers(main, args, capsys):
+    with pytest.raises(SystemExit) as exit_:  # argparse: its usage, then the error line
+        main(args)
+    assert exit_.value.code == 2
+    assert f"{args[1].split(',')[-1]!r} is not allowed: a positive integer" in capsys.readouterr().err
+
+
+def test_payoff_sps_names_a_pool_file_that_is_not_a_policy(tmp_path, capsys):
+    (tmp_path / "broken.msgpack").write_bytes(b"\x00not msgpack at all")
+    assert payoff_sps.main(["--pool", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert f"--pool file {str(tmp_path / 'broken.msgpack')!r} is not a policy file" in err and err.count("\n") == 1
