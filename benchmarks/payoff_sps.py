@@ -49,12 +49,12 @@ def population(args):
         files = sorted(glob.glob(os.path.join(args.pool, "*.msgpack")))
         if not files:
             raise ValueError(f"--pool {args.pool!r} holds no *.msgpack policy files")
-        loaded = []
+        loaded = []  # (params [N, ...], net, meta, names) per file: N seeds x learners
         for f in files:
             try:
                 loaded.append(load_agents(f))
             except Exception as e:  # msgpack's and flax's errors do not name the file
-                raise ValueError(f"--pool file {f!r} is not a policy file: {str(e).splitlines()[0]}") from None  # (params [N, ...], net, meta, names): N seeds x learners
+                raise ValueError(f"--pool file {f!r} is not a policy file: {str(e).splitlines()[0]}") from None
         every = [(j, i, f"{os.path.basename(f)}:{name}") for j, (f, (_, _, _, names)) in enumerate(zip(files, loaded))
                  for i, name in enumerate(names)]
         picks = [every[k] for k in np.linspace(0, len(every) - 1, args.agents).round().astype(int)]

@@ -11,21 +11,24 @@ import sys
 import time
 
 
-def positive_int(text: str) -> int:
-    """argparse type: an integer >= 1 (argparse prints its usage and the error, exit code 2)."""
+def _int_at_least(text: str, minimum: int, kind: str) -> int:
     try:
         value = int(text.replace("_", ""))
     except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not allowed: a positive integer") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"{text!r} is not allowed: a positive integer")
+        value = minimum - 1
+    if value < minimum:
+        raise argparse.ArgumentTypeError(f"{text!r} is not allowed: {kind}")
     return value
+
+
+def positive_int(text: str) -> int:
+    """argparse type: an integer >= 1 (argparse prints its usage and the error, exit code 2)."""
+    return _int_at_least(text, 1, "a positive integer")
 
 
 def non_negative_int(text: str) -> int:
     """argparse type: an integer >= 0 (0 to skip a part)."""
-    value = positive_int(text) if text.strip() not in ("0", "-0") else 0
-    return value
+    return _int_at_least(text, 0, "0 or a positive integer")
 
 
 def positive_ints(text: str) -> list[int]:

@@ -155,6 +155,7 @@ def test_benchmarks_refuse_bad_settings_in_one_line(main, args, needle, capsys):
 @pytest.mark.parametrize("main, args", [
     (env_sps.main, ["--batch-sizes", "1024,0"]),
     (env_sps.main, ["--steps", "-5"]),
+    (env_sps.main, ["--dm-control-steps", "-1"]),
     (train_sps.main, ["--num-envs", "0"]),
     (train_profile.main, ["--iters", "0"]),
     (payoff_sps.main, ["--slots", "0"]),
@@ -164,7 +165,8 @@ def test_benchmark_sizes_are_positive_integers(main, args, capsys):
     with pytest.raises(SystemExit) as exit_:  # argparse: its usage, then the error line
         main(args)
     assert exit_.value.code == 2
-    assert f"{args[1].split(',')[-1]!r} is not allowed: a positive integer" in capsys.readouterr().err
+    kind = "0 or a positive integer" if args[0] == "--dm-control-steps" else "a positive integer"
+    assert f"{args[1].split(',')[-1]!r} is not allowed: {kind}" in capsys.readouterr().err
 
 
 def test_payoff_sps_names_a_pool_file_that_is_not_a_policy(tmp_path, capsys):
