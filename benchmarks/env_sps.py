@@ -40,7 +40,8 @@ from mjx_soccer.env import make  # noqa: E402
 from mjx_soccer.config import parse_number  # noqa: E402
 from mjx_soccer.env.config import EnvConfig  # noqa: E402
 
-from benchmarks.timing import non_negative_int, positive_int, positive_ints, refuse  # noqa: E402
+from benchmarks.timing import non_negative_int, positive_int, positive_ints  # noqa: E402
+from mjx_soccer.cli import refuse  # noqa: E402
 
 SCENARIOS = {"1v0": (1, 0), "1v1": (1, 1), "2v2": (2, 2)}
 

@@ -27,7 +27,7 @@ def main(argv=None) -> int:
     import argparse
 
     from benchmarks.env_sps import parse_env_options
-    from benchmarks.timing import refuse
+    from mjx_soccer.cli import refuse
     from mjx_soccer.config import parse_number
     from mjx_soccer.env.config import EnvConfig
 

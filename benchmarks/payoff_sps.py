@@ -30,7 +30,8 @@ import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 from benchmarks.env_sps import parse_env_options  # noqa: E402
-from benchmarks.timing import compile_clock, positive_int, refuse  # noqa: E402
+from benchmarks.timing import compile_clock, positive_int  # noqa: E402
+from mjx_soccer.cli import refuse  # noqa: E402
 from mjx_soccer.runtime import configure_cpu_threads  # noqa: E402
 
 configure_cpu_threads()

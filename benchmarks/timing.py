@@ -1,5 +1,6 @@
 """What the benchmarks share: timing a blocking call, where compilation's time goes, the
-trainer of a benchmark shape, and the checks of their arguments."""
+trainer of a benchmark shape, and the argparse types of their sizes (bad settings are refused
+with mjx_soccer.cli.refuse, as the commands refuse them)."""
 
 from __future__ import annotations
 
@@ -7,7 +8,6 @@ import argparse
 import collections
 import contextlib
 import statistics
-import sys
 import time
 
 
@@ -37,12 +37,6 @@ def positive_ints(text: str) -> list[int]:
     if not values:
         raise argparse.ArgumentTypeError(f"{text!r} is not allowed: comma-separated positive integers")
     return values
-
-
-def refuse(message: str) -> int:
-    """Prints `error: message` (its first line) to stderr; returns the exit code 2 for main."""
-    print(f"error: {str(message).splitlines()[0]}", file=sys.stderr)
-    return 2
 
 # jax.monitoring's duration events of one compilation, as (event, column name): tracing to a jaxpr
 # (Python), lowering it to StableHLO, XLA's compilation for the backend.

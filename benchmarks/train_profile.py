@@ -40,7 +40,8 @@ from mjx_soccer.runtime import configure_cpu_threads  # noqa: E402
 
 configure_cpu_threads()
 
-from benchmarks.timing import bench_config, bench_trainer, positive_int, refuse, timed  # noqa: E402
+from benchmarks.timing import bench_config, bench_trainer, positive_int, timed  # noqa: E402
+from mjx_soccer.cli import refuse  # noqa: E402
 from mjx_soccer.training.loop import Trainer  # noqa: E402
 
 

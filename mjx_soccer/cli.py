@@ -18,6 +18,12 @@ def options(cls, tokens: list[str]):
     return build(cls, split_pairs(tokens, [f.name for f in dataclasses.fields(cls)]))
 
 
+def refuse(message) -> int:
+    """Prints `error: message` (its first line) to stderr; returns the exit code 2."""
+    print(f"error: {str(message).splitlines()[0]}", file=sys.stderr)
+    return 2
+
+
 def command(doc: str, body, argv: list[str] | None, *, needs_args: bool = True) -> int:
     """Runs body(args) for a command line. -h/--help prints doc (as does no argument at all when
     the command needs some, then with exit code 2); a ConfigError prints `error: ...` on one line
@@ -32,10 +38,8 @@ def command(doc: str, body, argv: list[str] | None, *, needs_args: bool = True) 
         configure_compile_cache()
         return body(args) or 0
     except ConfigError as e:
-        print(f"error: {str(e).splitlines()[0]}", file=sys.stderr)
-        return 2
+        return refuse(e)
     except OSError as e:  # a path given on the command line: a file where a folder goes, no permission
         where = f" {e.filename!r}" + (f" -> {e.filename2!r}" if e.filename2 else "") if e.filename else ""
         why = "a file stands where a folder goes" if isinstance(e, (FileExistsError, NotADirectoryError)) else e.strerror or e
-        print(f"error: cannot use{where}: {why}", file=sys.stderr)
-        return 2
+        return refuse(f"cannot use{where}: {why}")
