@@ -265,6 +265,22 @@ def test_a_chunk_compiled_ahead_runs_as_train_chunk():
         np.testing.assert_array_equal(np.asarray(x), np.asarray(y))
 
 
+def test_compiling_ahead_on_the_cpu_runs_in_the_calling_thread_and_keeps_errors_for_result():
+    """On the CPU, _in_background runs fn at the call (jaxlib 0.10.2 crashed once loading a cached
+    program in a thread there); its result, or its error, comes from the future as from a thread."""
+    import threading
+
+    from mjx_soccer.training.loop import _in_background
+
+    assert jax.default_backend() == "cpu"
+    ran_in = []
+    done = _in_background("t", lambda: ran_in.append(threading.current_thread()) or 7)
+    assert ran_in == [threading.current_thread()] and done.done() and done.result() == 7
+    failed = _in_background("t", lambda: 1 / 0)
+    with pytest.raises(ZeroDivisionError):
+        failed.result()
+
+
 def test_seeds_train_side_by_side_independently():
     from mjx_soccer.training.loop import Trainer
 

@@ -74,7 +74,22 @@ def _like(x):
 
 
 def _in_background(name: str, fn) -> concurrent.futures.Future:
-    """fn() in a thread of its own (XLA compiles with Python's lock released)."""
+    """fn() in a thread of its own (XLA compiles with Python's lock released); on the CPU, fn()
+    now, in the calling thread, its result or error held in the returned future all the same.
+
+    The CPU runs it now because jaxlib 0.10.2 crashed there once (a segfault in
+    deserialize_executable, in this thread, loading the evaluation from the persistent compile
+    cache while the first chunk trained: CI of 2026-12-17); 10 smoke runs and 160 staged loads
+    did not crash again (benchmarks/RESULTS.md, twentieth session). On a 2-core CPU the
+    overlap saved 15-25 % of a smoke run's first minute; on a GPU, where programs load by
+    another path, it saves most of a compilation per run."""
+    if jax.default_backend() == "cpu":
+        future = concurrent.futures.Future()
+        try:
+            future.set_result(fn())
+        except Exception as e:  # surfaces at result(), as from the thread
+            future.set_exception(e)
+        return future
     pool = concurrent.futures.ThreadPoolExecutor(max_workers=1, thread_name_prefix=name)
     future = pool.submit(fn)
     pool.shutdown(wait=False)
@@ -350,11 +365,12 @@ class Trainer:
         return runner, metrics
 
     def compile_chunk_ahead(self, opponents=None) -> None:
-        """Compiles train_chunk for init's runner and these opponents in a background thread, so
-        that the compilation overlaps init's own (the env's reset) and a checkpoint's restore
-        instead of following them; run_chunk then runs the compiled program (or waits for it). A
-        compilation error surfaces at that run_chunk. Once per Trainer; the process waits for a
-        compilation still running when it exits (as for compile_evaluate_ahead)."""
+        """Compiles train_chunk for init's runner and these opponents in a background thread (on
+        a GPU; on the CPU at the call: _in_background), so that the compilation overlaps init's
+        own (the env's reset) and a checkpoint's restore instead of following them; run_chunk
+        then runs the compiled program (or waits for it). A compilation error surfaces at that
+        run_chunk. Once per Trainer; the process waits for a compilation still running when it
+        exits (as for compile_evaluate_ahead)."""
         if self._compiled_chunk is None:
             like = self.runner_like, jax.tree.map(_like, opponents)
             self._compiled_chunk = _in_background("compile-chunk", lambda: self.train_chunk.lower(*like, 1).compile())
@@ -410,9 +426,10 @@ class Trainer:
 
     def compile_evaluate_ahead(self, actor_params, n_episodes: int, opponents=None) -> None:
         """Compiles evaluate(actor_params-like, key, n_episodes, opponents) in a background
-        thread, so that the compilation overlaps the first training chunks (XLA compiles with
-        Python's lock released) instead of stalling the first evaluation; evaluate then runs the
-        compiled program (or waits for it). A compilation error surfaces at that evaluate."""
+        thread (on a GPU; on the CPU at the call: _in_background), so that the compilation
+        overlaps the first training chunks (XLA compiles with Python's lock released) instead of
+        stalling the first evaluation; evaluate then runs the compiled program (or waits for it).
+        A compilation error surfaces at that evaluate."""
         if n_episodes not in self._compiled_evaluations:
             like = jax.tree.map(_like, (actor_params, jax.random.PRNGKey(0), opponents))
             self._compiled_evaluations[n_episodes] = _in_background(
