@@ -80,7 +80,14 @@ def save_params(path: str, params, meta: dict) -> None:
 
 
 def load_params(path: str):
-    """Returns (params as nested dicts of numpy arrays, meta dict)."""
+    """Returns (params as nested dicts of numpy arrays, meta dict). A file that is not one
+    save_params wrote raises ValueError naming the file."""
     with open(path, "rb") as f:
-        blob = serialization.msgpack_restore(f.read())
-    return blob["params"], json.loads(blob["meta"])
+        data = f.read()
+    try:
+        blob = serialization.msgpack_restore(data)
+        return blob["params"], json.loads(blob["meta"])
+    except Exception as e:  # msgpack's own errors, a map without params or meta, meta not JSON
+        from mjx_soccer.config import reason
+        raise ValueError(f"{path!r} is not a policy file (save_params's msgpack of params and meta): "
+                         f"{reason(e)}") from e

@@ -27,6 +27,12 @@ class ConfigError(ValueError):
     """A bad command-line token or value (the CLI prints it on one line and exits with 2)."""
 
 
+def reason(e: Exception) -> str:
+    """Why a file could not be read, in a few words: "no 'key' in it" for a missing key, else the
+    error's type and first line."""
+    return f"no {e} in it" if isinstance(e, KeyError) else f"{type(e).__name__}: {e}".splitlines()[0]
+
+
 def require_positive(options, names, minimum: int = 1) -> None:
     """ConfigError naming the first of options' fields `names` below minimum (1: a positive
     integer, 0: a non-negative one)."""

@@ -23,8 +23,9 @@ import os
 import sys
 
 from mjx_soccer.cli import command, options, split
-from mjx_soccer.config import ConfigError
+from mjx_soccer.config import ConfigError, reason
 
+MAX_DPI = 2000
 BEHAVIOUR = ("vel_to_ball", "teammate_spread_out", "pass", "interception", "pass_10m", "interception_10m")
 
 
@@ -39,6 +40,8 @@ class PlotConfig:
     def __post_init__(self):
         if not 0 <= self.smooth < 1:
             raise ConfigError(f"smooth={self.smooth!r} is not allowed: in [0, 1)")
+        if not 1 <= self.dpi <= MAX_DPI:  # the widest figure is 15.5 in; matplotlib draws < 2**16 px a side
+            raise ConfigError(f"dpi={self.dpi!r} is not allowed: an integer from 1 to {MAX_DPI}")
 
 
 def _plt():
@@ -56,9 +59,48 @@ def ema(values, weight: float):
     return out
 
 
+def read_json(path: str):
+    """The JSON value in path; ConfigError naming the file if it is not JSON."""
+    with open(path) as f:
+        try:
+            return json.load(f)
+        except ValueError as e:
+            raise ConfigError(f"{path!r} is not JSON: {e}") from None
+
+
+def read_jsonl(path: str) -> list[dict]:
+    """The objects of a JSON-lines file (blank lines skipped); ConfigError naming the file and
+    line for a line that is not a JSON object. A missing file has none."""
+    if not os.path.exists(path):
+        return []
+    rows = []
+    with open(path) as f:
+        for i, line in enumerate(f, 1):
+            if line.strip():
+                try:
+                    row = json.loads(line)
+                except ValueError as e:
+                    raise ConfigError(f"{path!r} line {i} is not JSON: {e}") from None
+                if not isinstance(row, dict):
+                    raise ConfigError(f"{path!r} line {i} is not a JSON object")
+                rows.append(row)
+    return rows
+
+
 def read_metrics(run_dir: str) -> list[dict]:
-    with open(os.path.join(run_dir, "metrics.jsonl")) as f:
-        return [json.loads(line) for line in f if line.strip()]
+    """A run's metrics.jsonl rows, each with its env_steps (ConfigError otherwise)."""
+    path = os.path.join(run_dir, "metrics.jsonl")
+    rows = read_jsonl(path)
+    for i, r in enumerate(rows, 1):
+        if not isinstance(r.get("env_steps"), (int, float)):
+            raise ConfigError(f"{path!r} row {i} has no env_steps: not a metrics file a run writes")
+    return rows
+
+
+def not_ours(path: str, e: Exception) -> ConfigError:
+    """The error for a file of the right name and the wrong contents (a key missing, a value of
+    another type), naming the file."""
+    return ConfigError(f"{path!r} is not a file that mjx_soccer writes: {reason(e)}")
 
 
 def _per_seed(rows, key):
@@ -180,23 +222,32 @@ def plot_dir(path: str, cfg: PlotConfig, out: str | None = None) -> list[str]:
         return written
     os.makedirs(out, exist_ok=True)
     name = os.path.basename(os.path.normpath(path))
-    if os.path.exists(os.path.join(path, "metrics.jsonl")):
+    metrics = os.path.join(path, "metrics.jsonl")
+    if os.path.exists(metrics):
         rows = read_metrics(path)
-        written.append(training_figure(rows, os.path.join(out, "training.png"), name, cfg))
-        written.append(behaviour_figure(rows, os.path.join(out, "behaviour.png"), name, cfg))
+        try:
+            written.append(training_figure(rows, os.path.join(out, "training.png"), name, cfg))
+            written.append(behaviour_figure(rows, os.path.join(out, "behaviour.png"), name, cfg))
+        except (TypeError, ValueError) as e:  # a value of another shape or type than a run writes
+            raise not_ours(metrics, e) from None
     sel = os.path.join(path, "selection.json")
     if os.path.exists(sel):
-        with open(sel) as f:
-            rep = json.load(f)
-        written.append(pareto_figure(rep, os.path.join(out, "pareto.png"), cfg))
-        written.append(payoff_figure(rep["candidates"], rep["payoff"], rep["ratings"], os.path.join(out, "payoff.png"),
-                                     f"stage {rep['stage']} candidates in {rep['format']}", cfg))
+        rep = read_json(sel)
+        try:
+            written.append(pareto_figure(rep, os.path.join(out, "pareto.png"), cfg))
+            written.append(payoff_figure(rep["candidates"], rep["payoff"], rep["ratings"],
+                                         os.path.join(out, "payoff.png"),
+                                         f"stage {rep['stage']} candidates in {rep['format']}", cfg))
+        except (KeyError, TypeError, ValueError, IndexError, AttributeError) as e:
+            raise not_ours(sel, e) from None
     ev = os.path.join(path, "payoff.json")
     if os.path.exists(ev):
-        with open(ev) as f:
-            rep = json.load(f)
-        written.append(payoff_figure(rep["competitors"], rep["payoff"], rep["ratings"],
-                                     os.path.join(out, "payoff.png"), f"evaluation in {rep['format']}", cfg))
+        rep = read_json(ev)
+        try:
+            written.append(payoff_figure(rep["competitors"], rep["payoff"], rep["ratings"],
+                                         os.path.join(out, "payoff.png"), f"evaluation in {rep['format']}", cfg))
+        except (KeyError, TypeError, ValueError, IndexError, AttributeError) as e:
+            raise not_ours(ev, e) from None
     if not written:
         raise ConfigError(f"path {path!r} is not allowed: no metrics.jsonl, selection.json or payoff.json in it")
     return written

@@ -36,6 +36,9 @@ try:
     importlib.import_module("mujoco")  # with MUJOCO_GL set, this loads the GL backend
 except (ImportError, AttributeError, OSError, RuntimeError) as _exc:
     if __name__ == "__main__":
+        if any(a in ("-h", "--help") for a in sys.argv[1:]):  # the help needs no GL
+            print(__doc__)
+            sys.exit(0)
         print(f"error: {gl_unavailable(_exc)}", file=sys.stderr)
         sys.exit(2)
     raise ImportError(gl_unavailable(_exc)) from _exc
@@ -43,6 +46,8 @@ except (ImportError, AttributeError, OSError, RuntimeError) as _exc:
 from mjx_soccer.cli import command, options, split  # noqa: E402
 from mjx_soccer.config import ConfigError, require_positive  # noqa: E402
 
+MAX_SIDE = 4096  # pixels a side of a frame (the painter's offscreen buffer grows to the size asked)
+MAX_SECONDS = 3600.0
 HOME_RGB = (51, 51, 255)
 AWAY_RGB = (255, 51, 51)
 
@@ -75,8 +80,14 @@ class RenderConfig:
         require_positive(self, ("matches", "width", "height"))
         if not (self.mp4 or self.gif):
             raise ConfigError("mp4=false is allowed only with gif=true: a render writes MP4, GIF or both")
-        if not self.seconds > 0:
-            raise ConfigError(f"seconds={self.seconds!r} is not allowed: a positive number")
+        for name in ("width", "height"):
+            if getattr(self, name) > MAX_SIDE:
+                raise ConfigError(f"{name}={getattr(self, name)!r} is not allowed: at most {MAX_SIDE} pixels")
+            if self.mp4 and getattr(self, name) % 2:  # H.264's 4:2:0 colour planes
+                raise ConfigError(f"{name}={getattr(self, name)!r} is not allowed with mp4=true: an even number "
+                                  f"(or mp4=false gif=true)")
+        if not 0 < self.seconds <= MAX_SECONDS:
+            raise ConfigError(f"seconds={self.seconds!r} is not allowed: a positive number up to {MAX_SECONDS:.0f}")
 
     @property
     def steps(self) -> int:
@@ -133,6 +144,8 @@ class Painter:
         self.env = env
         import copy
         self.model = copy.deepcopy(env.mj_model)  # posts move with each match's pitch
+        vis = self.model.vis.global_  # the offscreen buffer holds the frame asked for
+        vis.offwidth, vis.offheight = max(vis.offwidth, width), max(vis.offheight, height)
         self.data = mujoco.MjData(self.model)
         self.renderer = mujoco.Renderer(self.model, height, width)
         self.camera_kind = camera
@@ -249,11 +262,13 @@ def write_video(frames, path: str, fps: float) -> None:
     from mjx_soccer.checkpoint import atomic_path
 
     warnings.filterwarnings("ignore", message="os.fork", category=RuntimeWarning)  # ffmpeg is exec'd at once
-    with atomic_path(path, ".mp4") as tmp, imageio.get_writer(
-            tmp, format="FFMPEG", mode="I", fps=fps, codec="libx264", quality=7, macro_block_size=1,
-            ffmpeg_log_level="error") as w:
-        for f in frames:
-            w.append_data(f)
+    with atomic_path(path, ".mp4") as tmp:
+        with imageio.get_writer(tmp, format="FFMPEG", mode="I", fps=fps, codec="libx264", quality=7,
+                                macro_block_size=1, ffmpeg_log_level="error") as w:
+            for f in frames:
+                w.append_data(f)
+        if not os.path.getsize(tmp):  # ffmpeg refused the frames (it says why on stderr) and wrote nothing
+            raise RuntimeError(f"ffmpeg wrote no video for {path!r} ({len(frames)} frames of {frames[0].shape})")
 
 
 def write_gif(frames, path: str, fps: float) -> None:

@@ -10,22 +10,15 @@ the plots (drawn now with mjx_soccer.plot if missing) and links to videos (rende
 from __future__ import annotations
 
 import glob
-import json
 import os
 import sys
 
 from mjx_soccer.cli import command, split
-from mjx_soccer.config import ConfigError, split_pairs
+from mjx_soccer.config import ConfigError, reason, split_pairs
+from mjx_soccer.plot import not_ours, read_json, read_jsonl, read_metrics
 
 KEY_SETTINGS = ("stage", "num_seeds", "num_envs", "total_steps", "batch_size", "updates_per_iter", "buffer_size",
                 "es", "control_timestep", "eval_control_timestep", "reward", "opponent", "seed")
-
-
-def _load_jsonl(path):
-    if not os.path.exists(path):
-        return []
-    with open(path) as f:
-        return [json.loads(line) for line in f if line.strip()]
 
 
 def _rel(path, base):
@@ -34,10 +27,9 @@ def _rel(path, base):
 
 def stage_section(run_dir: str, base: str, plots: list[str]) -> list[str]:
     lines = []
-    with open(os.path.join(run_dir, "config.json")) as f:
-        cfg = json.load(f)
-    rows = _load_jsonl(os.path.join(run_dir, "metrics.jsonl"))
-    sessions = _load_jsonl(os.path.join(run_dir, "sessions.jsonl"))
+    cfg = read_json(os.path.join(run_dir, "config.json"))
+    rows = read_metrics(run_dir)
+    sessions = read_jsonl(os.path.join(run_dir, "sessions.jsonl"))
     lines.append(f"## Stage {cfg['stage']} (`{_rel(run_dir, base)}`)\n")
     lines.append("| setting | value |\n|---|---|")
     lines += [f"| {k} | `{cfg.get(k)}` |" for k in KEY_SETTINGS if k in cfg]
@@ -61,8 +53,7 @@ def stage_section(run_dir: str, base: str, plots: list[str]) -> list[str]:
                          f"{', '.join(f'{v:.0f}' for v in e['eval/episode_length'])} steps")
     sel_path = os.path.join(run_dir, "selection.json")
     if os.path.exists(sel_path):
-        with open(sel_path) as f:
-            sel = json.load(f)
+        sel = read_json(sel_path)
         ratings = sorted(zip(sel["ratings"], sel["candidates"]), reverse=True)[:10]
         lines.append(f"\n### Selection ({sel['format']} payoffs, {sel['wall_s']:.0f} s)\n")
         lines.append(f"* pool: {len(sel['pool'])} snapshots; filter: {sel['filter']['rule']} -> "
@@ -98,16 +89,25 @@ def report(path: str, out: str = "") -> str:
     lines = [f"# mjx_soccer report: `{os.path.abspath(path)}`\n"]
     summary = os.path.join(path, "curriculum.json")
     if os.path.exists(summary):
-        with open(summary) as f:
-            cur = json.load(f)
+        cur = read_json(summary)
         lines.append("| stage | env steps | final success (per seed) | selected |\n|---|---|---|---|")
-        for s, v in cur.items():
-            succ = ", ".join(f"{x:.3f}" for x in (v.get("eval") or {}).get("success_rate", []))
-            lines.append(f"| {s} | {v['env_steps']:,} | {succ or '-'} | {v.get('selected', {}).get('name', '-')} |")
+        try:
+            for s, v in cur.items():
+                succ = ", ".join(f"{x:.3f}" for x in (v.get("eval") or {}).get("success_rate", []))
+                lines.append(f"| {s} | {v['env_steps']:,} | {succ or '-'} | {v.get('selected', {}).get('name', '-')} |")
+        except (KeyError, TypeError, ValueError, AttributeError) as e:
+            raise not_ours(summary, e) from None
         lines.append("")
     for run_dir in stages or [path]:
-        plots = plot_dir(run_dir, PlotConfig())
-        lines += stage_section(run_dir, base, plots)
+        drawable = any(os.path.exists(os.path.join(run_dir, f)) for f in ("metrics.jsonl", "selection.json"))
+        plots = plot_dir(run_dir, PlotConfig()) if drawable else []  # a run stopped before its first chunk has none
+        try:
+            lines += stage_section(run_dir, base, plots)
+        except ConfigError:
+            raise
+        except (KeyError, TypeError, ValueError, IndexError, AttributeError) as e:
+            raise ConfigError(f"run directory {run_dir!r} holds a config.json, metrics.jsonl, sessions.jsonl or "
+                              f"selection.json that mjx_soccer did not write: {reason(e)}") from None
     from mjx_soccer.checkpoint import write_atomic
     write_atomic(out, "\n".join(lines).encode())
     return out

@@ -52,7 +52,11 @@ img = painter.frame(q, np.array([22.0, 16.5]))
 painter.close()
 track = {"ball_px": [float(bc), float(br)],
          "ball_rgb": img[int(round(br)) - 1:int(round(br)) + 2, int(round(bc)) - 1:int(round(bc)) + 2].reshape(-1, 3).mean(0).tolist()}
-print(json.dumps({"clips": clips, "colours": colours, "track": track, "report": rep}))
+painter = render.Painter(env, 1400, 1050, "top")  # larger than the arena's 1280 x 960 offscreen buffer
+big = painter.frame(q, np.array([22.0, 16.5]))
+painter.close()
+big = {"shape": list(big.shape), "std": float(np.std(big))}
+print(json.dumps({"clips": clips, "colours": colours, "track": track, "big": big, "report": rep}))
 """
 
 
@@ -84,6 +88,7 @@ def test_rendered_clips_have_the_frames_size_and_colours(curriculum_run, tmp_pat
     (col, row), rgb = res["track"]["ball_px"], res["track"]["ball_rgb"]
     assert abs(col - 160) < 40 and abs(row - 120) < 40  # the tracked ball stays near the centre
     assert max(rgb) - min(rgb) < 25 and min(rgb) > 90
+    assert res["big"]["shape"] == [1050, 1400, 3] and res["big"]["std"] > 5
 
 
 @pytest.mark.slow
@@ -172,3 +177,91 @@ def test_render_bad_sources_exit_2_naming_the_side(args, needle, capsys):
     assert render.main(args) == 2
     err = capsys.readouterr().err.strip()
     assert needle in err and "\n" not in err and "Traceback" not in err
+
+
+def _one_error_line(capsys) -> str:
+    err = capsys.readouterr().err.strip()
+    assert "\n" not in err and "Traceback" not in err and err.startswith("error: "), err
+    return err
+
+
+@pytest.mark.parametrize("files, needle", [
+    ({"metrics.jsonl": '{"env_steps": 8}\n{"env_steps": 16, "wall\n'}, "metrics.jsonl' line 2 is not JSON"),
+    ({"metrics.jsonl": '[1, 2]\n'}, "metrics.jsonl' line 1 is not a JSON object"),
+    ({"metrics.jsonl": '{"wall_s": 1.0}\n'}, "metrics.jsonl' row 1 has no env_steps"),
+    ({"selection.json": "{}"}, "selection.json' is not a file that mjx_soccer writes: no 'pool' in it"),
+    ({"payoff.json": '{"competitors": ["a", "b"]'}, "payoff.json' is not JSON"),
+    ({"payoff.json": '{"competitors": ["a", "b"], "format": "1v1"}'}, "no 'payoff' in it"),
+])
+def test_plot_of_files_that_are_not_a_runs_is_one_line_naming_the_file(tmp_path, capsys, files, needle):
+    for name, text in files.items():
+        (tmp_path / name).write_text(text)
+    assert plot.main([str(tmp_path)]) == 2
+    assert needle in _one_error_line(capsys)
+
+
+@pytest.mark.parametrize("dpi", ["0", "-3", "2001"])
+def test_plot_refuses_a_dpi_it_cannot_draw(tmp_path, capsys, dpi):
+    assert plot.main([str(tmp_path), f"dpi={dpi}"]) == 2
+    assert f"dpi={dpi} is not allowed: an integer from 1 to 2000" in _one_error_line(capsys)
+
+
+@pytest.mark.parametrize("files, needle", [
+    ({"config.json": "not json"}, "config.json' is not JSON"),
+    ({"config.json": '{"stage": "1v0"}', "metrics.jsonl": '{"env_steps": 8}\n'},
+     "holds a config.json, metrics.jsonl, sessions.jsonl or selection.json that mjx_soccer did not write: no 'wall_s'"),
+    ({"config.json": "[]"}, "that mjx_soccer did not write"),
+])
+def test_report_of_files_that_are_not_a_runs_is_one_line(tmp_path, capsys, files, needle):
+    for name, text in files.items():
+        (tmp_path / name).write_text(text)
+    assert report.main([str(tmp_path)]) == 2
+    assert needle in _one_error_line(capsys)
+    assert not (tmp_path / "report.md").exists()
+
+
+def test_a_file_that_is_not_a_policy_is_named(tmp_path, capsys):
+    from mjx_soccer import evaluate
+    from mjx_soccer.checkpoint import load_params
+
+    for name, blob in (("text.msgpack", b"hello\n"), ("empty.msgpack", b""), ("map.msgpack", b"\x81\xa1a\x01")):
+        (tmp_path / name).write_bytes(blob)
+        with pytest.raises(ValueError, match=f"'{tmp_path / name}' is not a policy file"):
+            load_params(str(tmp_path / name))
+    assert evaluate.main([str(tmp_path / "text.msgpack"), "shipped:1v1"]) == 2
+    assert f"'{tmp_path / 'text.msgpack'}' is not a policy file" in _one_error_line(capsys)
+
+
+@pytest.mark.parametrize("options, needle", [
+    (dict(width=161), "width=161 is not allowed with mp4=true: an even number"),
+    (dict(height=5000), "height=5000 is not allowed: at most 4096 pixels"),
+    (dict(seconds=3601.0), "seconds=3601.0 is not allowed: a positive number up to 3600"),
+])
+def test_render_refuses_frames_it_cannot_write_before_playing(options, needle):
+    from mjx_soccer import render
+    from mjx_soccer.config import ConfigError
+
+    with pytest.raises(ConfigError, match=needle):
+        render.RenderConfig(**options)
+    render.RenderConfig(width=161, mp4=False, gif=True)  # a GIF takes any size
+
+
+def test_a_video_ffmpeg_refuses_leaves_no_empty_file(tmp_path):
+    from mjx_soccer import render
+
+    with pytest.raises(RuntimeError, match="ffmpeg wrote no video"):
+        render.write_video([np.zeros((13, 15, 3), np.uint8)] * 3, str(tmp_path / "odd.mp4"), fps=20.0)
+    assert os.listdir(tmp_path) == []
+
+
+def test_render_help_needs_no_gl():
+    env = dict(os.environ, MUJOCO_GL="bogus", JAX_PLATFORMS="cpu")
+    r = subprocess.run([sys.executable, "-m", "mjx_soccer.render", "--help"], cwd=ROOT, env=env,
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0 and r.stdout.startswith("python -m mjx_soccer.render HOME") and not r.stderr
+
+
+def test_report_of_a_run_stopped_before_its_first_chunk_has_its_settings(tmp_path):
+    (tmp_path / "config.json").write_text(json.dumps({"stage": "1v1", "seed": 3, "num_envs": 64}))
+    text = open(report.report(str(tmp_path))).read()
+    assert "## Stage 1v1" in text and "| num_envs | `64` |" in text and "### Plots" not in text
