@@ -17,6 +17,7 @@ Figures go to PATH/plots/ unless out= is given (then out/<stage>/ for a curricul
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import json
 import os
@@ -73,17 +74,18 @@ def read_jsonl(path: str) -> list[dict]:
     line for a line that is not a JSON object. A missing file has none."""
     if not os.path.exists(path):
         return []
+    with open(path, "rb") as f:
+        lines = f.read().splitlines()
     rows = []
-    with open(path) as f:
-        for i, line in enumerate(f, 1):
-            if line.strip():
-                try:
-                    row = json.loads(line)
-                except ValueError as e:
-                    raise ConfigError(f"{path!r} line {i} is not JSON: {e}") from None
-                if not isinstance(row, dict):
-                    raise ConfigError(f"{path!r} line {i} is not a JSON object")
-                rows.append(row)
+    for i, line in enumerate(lines, 1):
+        if line.strip():
+            try:
+                row = json.loads(line)  # bytes: UTF-8 (a decoding error is a ValueError too)
+            except ValueError as e:
+                raise ConfigError(f"{path!r} line {i} is not JSON: {e}") from None
+            if not isinstance(row, dict):
+                raise ConfigError(f"{path!r} line {i} is not a JSON object")
+            rows.append(row)
     return rows
 
 
@@ -97,10 +99,16 @@ def read_metrics(run_dir: str) -> list[dict]:
     return rows
 
 
-def not_ours(path: str, e: Exception) -> ConfigError:
-    """The error for a file of the right name and the wrong contents (a key missing, a value of
-    another type), naming the file."""
-    return ConfigError(f"{path!r} is not a file that mjx_soccer writes: {reason(e)}")
+@contextlib.contextmanager
+def malformed(path: str):
+    """Inside: reading path's values. A key missing or a value of another type or shape than
+    mjx_soccer writes becomes a ConfigError naming the file (a ConfigError passes unchanged)."""
+    try:
+        yield
+    except ConfigError:
+        raise
+    except (KeyError, TypeError, ValueError, IndexError, AttributeError) as e:
+        raise ConfigError(f"{path!r} is not a file that mjx_soccer writes: {reason(e)}") from None
 
 
 def _per_seed(rows, key):
@@ -225,29 +233,23 @@ def plot_dir(path: str, cfg: PlotConfig, out: str | None = None) -> list[str]:
     metrics = os.path.join(path, "metrics.jsonl")
     if os.path.exists(metrics):
         rows = read_metrics(path)
-        try:
+        with malformed(metrics):
             written.append(training_figure(rows, os.path.join(out, "training.png"), name, cfg))
             written.append(behaviour_figure(rows, os.path.join(out, "behaviour.png"), name, cfg))
-        except (TypeError, ValueError) as e:  # a value of another shape or type than a run writes
-            raise not_ours(metrics, e) from None
     sel = os.path.join(path, "selection.json")
     if os.path.exists(sel):
         rep = read_json(sel)
-        try:
+        with malformed(sel):
             written.append(pareto_figure(rep, os.path.join(out, "pareto.png"), cfg))
             written.append(payoff_figure(rep["candidates"], rep["payoff"], rep["ratings"],
                                          os.path.join(out, "payoff.png"),
                                          f"stage {rep['stage']} candidates in {rep['format']}", cfg))
-        except (KeyError, TypeError, ValueError, IndexError, AttributeError) as e:
-            raise not_ours(sel, e) from None
     ev = os.path.join(path, "payoff.json")
     if os.path.exists(ev):
         rep = read_json(ev)
-        try:
+        with malformed(ev):
             written.append(payoff_figure(rep["competitors"], rep["payoff"], rep["ratings"],
                                          os.path.join(out, "payoff.png"), f"evaluation in {rep['format']}", cfg))
-        except (KeyError, TypeError, ValueError, IndexError, AttributeError) as e:
-            raise not_ours(ev, e) from None
     if not written:
         raise ConfigError(f"path {path!r} is not allowed: no metrics.jsonl, selection.json or payoff.json in it")
     return written

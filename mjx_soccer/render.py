@@ -48,6 +48,7 @@ from mjx_soccer.config import ConfigError, require_positive  # noqa: E402
 
 MAX_SIDE = 4096  # pixels a side of a frame (the painter's offscreen buffer grows to the size asked)
 MAX_SECONDS = 3600.0
+MAX_GIF_BYTES = 2 * 2**30
 HOME_RGB = (51, 51, 255)
 AWAY_RGB = (255, 51, 51)
 
@@ -88,6 +89,11 @@ class RenderConfig:
                                   f"(or mp4=false gif=true)")
         if not 0 < self.seconds <= MAX_SECONDS:
             raise ConfigError(f"seconds={self.seconds!r} is not allowed: a positive number up to {MAX_SECONDS:.0f}")
+        held = (self.steps + 1) * self.width * self.height * 3
+        if self.gif and held > MAX_GIF_BYTES:  # an MP4 streams its frames; a GIF is written from all of them
+            raise ConfigError(f"gif=true is not allowed for {self.steps + 1:,} frames of {self.width} x {self.height}: "
+                              f"a GIF's frames are held in memory ({held / 2**30:.1f} GiB, at most "
+                              f"{MAX_GIF_BYTES / 2**30:.0f}); fewer seconds, smaller frames or gif=false")
 
     @property
     def steps(self) -> int:
@@ -253,8 +259,9 @@ def overlay(image, text: str):
     return np.asarray(img)
 
 
-def write_video(frames, path: str, fps: float) -> None:
-    """MP4 through imageio's ffmpeg (H.264), written to a temporary name and renamed."""
+def write_video(frames, path: str, fps: float) -> int:
+    """MP4 through imageio's ffmpeg (H.264) from an iterable of frames (streamed: none is kept),
+    written to a temporary name and renamed. Returns the number of frames."""
     import warnings
 
     import imageio.v2 as imageio
@@ -262,13 +269,16 @@ def write_video(frames, path: str, fps: float) -> None:
     from mjx_soccer.checkpoint import atomic_path
 
     warnings.filterwarnings("ignore", message="os.fork", category=RuntimeWarning)  # ffmpeg is exec'd at once
+    n, shape = 0, None
     with atomic_path(path, ".mp4") as tmp:
         with imageio.get_writer(tmp, format="FFMPEG", mode="I", fps=fps, codec="libx264", quality=7,
                                 macro_block_size=1, ffmpeg_log_level="error") as w:
             for f in frames:
                 w.append_data(f)
-        if not os.path.getsize(tmp):  # ffmpeg refused the frames (it says why on stderr) and wrote nothing
-            raise RuntimeError(f"ffmpeg wrote no video for {path!r} ({len(frames)} frames of {frames[0].shape})")
+                n, shape = n + 1, f.shape
+        if not n or not os.path.getsize(tmp):  # no frames, or ffmpeg refused them (saying why on stderr)
+            raise RuntimeError(f"ffmpeg wrote no video for {path!r} ({n} frames of {shape})")
+    return n
 
 
 def write_gif(frames, path: str, fps: float) -> None:
@@ -310,13 +320,15 @@ def render(home_spec: str, away_spec: str | None, cfg: RenderConfig, log=print) 
     videos = []
     try:
         for m in range(cfg.matches):
-            frames = []
-            for t in range(cfg.steps + 1):
-                img = painter.frame(traj["qpos"][t, m], traj["pitch"][t, m])
-                text = (f"HOME {int(traj['goals_home'][t, m])} - {int(traj['goals_away'][t, m])} AWAY"
-                        if a else f"GOALS {int(traj['goals_home'][t, m])}")
-                frames.append(overlay(img, f"{text}   {traj['clock'][t, m]:5.2f} s"))
-            entry = {"frames": len(frames), "goals_home": int(traj["goals_home"][-1, m]),
+            def clip(m=m):  # the match's frames, drawn as they are written
+                for t in range(cfg.steps + 1):
+                    img = painter.frame(traj["qpos"][t, m], traj["pitch"][t, m])
+                    text = (f"HOME {int(traj['goals_home'][t, m])} - {int(traj['goals_away'][t, m])} AWAY"
+                            if a else f"GOALS {int(traj['goals_home'][t, m])}")
+                    yield overlay(img, f"{text}   {traj['clock'][t, m]:5.2f} s")
+
+            frames = list(clip()) if cfg.gif else clip()  # a GIF needs them all (RenderConfig bounds that)
+            entry = {"frames": cfg.steps + 1, "goals_home": int(traj["goals_home"][-1, m]),
                      "goals_away": int(traj["goals_away"][-1, m])}
             if cfg.mp4:
                 entry["mp4"] = os.path.join(cfg.out, f"match_{m}.mp4")
@@ -324,8 +336,9 @@ def render(home_spec: str, away_spec: str | None, cfg: RenderConfig, log=print) 
             if cfg.gif:
                 entry["gif"] = os.path.join(cfg.out, f"match_{m}.gif")
                 write_gif(frames, entry["gif"], fps)
+            del frames
             videos.append(entry)
-            log(f"[render] {entry.get('mp4') or entry['gif']}: {len(frames)} frames, "
+            log(f"[render] {entry.get('mp4') or entry['gif']}: {entry['frames']} frames, "
                 f"home {entry['goals_home']} - {entry['goals_away']} away")
     finally:
         painter.close()

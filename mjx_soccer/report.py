@@ -14,8 +14,8 @@ import os
 import sys
 
 from mjx_soccer.cli import command, split
-from mjx_soccer.config import ConfigError, reason, split_pairs
-from mjx_soccer.plot import not_ours, read_json, read_jsonl, read_metrics
+from mjx_soccer.config import ConfigError, split_pairs
+from mjx_soccer.plot import malformed, read_json, read_jsonl, read_metrics
 
 KEY_SETTINGS = ("stage", "num_seeds", "num_envs", "total_steps", "batch_size", "updates_per_iter", "buffer_size",
                 "es", "control_timestep", "eval_control_timestep", "reward", "opponent", "seed")
@@ -26,43 +26,53 @@ def _rel(path, base):
 
 
 def stage_section(run_dir: str, base: str, plots: list[str]) -> list[str]:
+    """The report's section of one run; a file of the run that mjx_soccer did not write is a
+    ConfigError naming it."""
     lines = []
-    cfg = read_json(os.path.join(run_dir, "config.json"))
+    config_path, metrics_path = os.path.join(run_dir, "config.json"), os.path.join(run_dir, "metrics.jsonl")
+    sessions_path = os.path.join(run_dir, "sessions.jsonl")
+    cfg = read_json(config_path)
     rows = read_metrics(run_dir)
-    sessions = read_jsonl(os.path.join(run_dir, "sessions.jsonl"))
-    lines.append(f"## Stage {cfg['stage']} (`{_rel(run_dir, base)}`)\n")
-    lines.append("| setting | value |\n|---|---|")
-    lines += [f"| {k} | `{cfg.get(k)}` |" for k in KEY_SETTINGS if k in cfg]
-    lines.append("")
-    if rows:
-        wall = sum(r["wall_s"] for r in rows)
-        last = rows[-1]
-        rate = last["env_steps"] * cfg["num_seeds"] / wall if wall else 0.0
+    sessions = read_jsonl(sessions_path)
+    with malformed(config_path):
+        lines.append(f"## Stage {cfg['stage']} (`{_rel(run_dir, base)}`)\n")
+        lines.append("| setting | value |\n|---|---|")
+        lines += [f"| {k} | `{cfg.get(k)}` |" for k in KEY_SETTINGS if k in cfg]
+        lines.append("")
+        if rows:
+            seeds, total, episodes = cfg["num_seeds"], cfg["total_steps"], cfg["eval_episodes"]
+    with malformed(sessions_path):
         cards = sorted({f"{s['device']} ({s['platform']})" for s in sessions}) or ["unknown"]
-        lines.append(f"* env steps per seed: {last['env_steps']:,} of {cfg['total_steps']:,}; training wall-clock "
-                     f"{wall / 60:.1f} min (training chunks, compilation included, evaluation and saving not), {rate:,.0f} env steps/s")
-        lines.append(f"* card: {', '.join(cards)}; jax {sessions[-1]['jax'] if sessions else '?'}; "
-                     f"{len(sessions)} session(s)")
-        evals = [r for r in rows if "eval/success_rate" in r]
-        if evals:
-            e = evals[-1]
-            succ = ", ".join(f"{v:.3f}" for v in e["eval/success_rate"])
-            lines.append(f"* final evaluation at {e['env_steps']:,} steps ({cfg['eval_episodes']} matches per seed): "
-                         f"success rate per seed {succ}; goal difference "
-                         f"{', '.join(f'{v:+.3f}' for v in e.get('eval/goal_diff', []))}; episode length "
-                         f"{', '.join(f'{v:.0f}' for v in e['eval/episode_length'])} steps")
+        jax_version = sessions[-1]["jax"] if sessions else "?"
+    if rows:
+        with malformed(metrics_path):
+            wall = sum(r["wall_s"] for r in rows)
+            last = rows[-1]
+            rate = last["env_steps"] * seeds / wall if wall else 0.0
+            lines.append(f"* env steps per seed: {last['env_steps']:,} of {total:,}; training wall-clock "
+                         f"{wall / 60:.1f} min (training chunks, compilation included, evaluation and saving not), {rate:,.0f} env steps/s")
+            lines.append(f"* card: {', '.join(cards)}; jax {jax_version}; {len(sessions)} session(s)")
+            evals = [r for r in rows if "eval/success_rate" in r]
+            if evals:
+                e = evals[-1]
+                succ = ", ".join(f"{v:.3f}" for v in e["eval/success_rate"])
+                lines.append(f"* final evaluation at {e['env_steps']:,} steps ({episodes} matches per seed): "
+                             f"success rate per seed {succ}; goal difference "
+                             f"{', '.join(f'{v:+.3f}' for v in e.get('eval/goal_diff', []))}; episode length "
+                             f"{', '.join(f'{v:.0f}' for v in e['eval/episode_length'])} steps")
     sel_path = os.path.join(run_dir, "selection.json")
     if os.path.exists(sel_path):
         sel = read_json(sel_path)
-        ratings = sorted(zip(sel["ratings"], sel["candidates"]), reverse=True)[:10]
-        lines.append(f"\n### Selection ({sel['format']} payoffs, {sel['wall_s']:.0f} s)\n")
-        lines.append(f"* pool: {len(sel['pool'])} snapshots; filter: {sel['filter']['rule']} -> "
-                     f"{len(sel['filter']['passed'])}; Pareto fronts: {len(sel['pareto'])}; finalists: "
-                     f"{len(sel['finalists'])}; candidates: {len(sel['candidates'])}")
-        lines.append(f"* **selected: {sel['selected']['name']}** (Nash rating {sel['selected']['rating']:+.3f}), "
-                     f"`{_rel(os.path.join(run_dir, sel['selected']['file']), base)}`")
-        lines.append("\n| candidate | Nash rating |\n|---|---|")
-        lines += [f"| {n} | {r:+.3f} |" for r, n in ratings]
+        with malformed(sel_path):
+            ratings = sorted(zip(sel["ratings"], sel["candidates"]), reverse=True)[:10]
+            lines.append(f"\n### Selection ({sel['format']} payoffs, {sel['wall_s']:.0f} s)\n")
+            lines.append(f"* pool: {len(sel['pool'])} snapshots; filter: {sel['filter']['rule']} -> "
+                         f"{len(sel['filter']['passed'])}; Pareto fronts: {len(sel['pareto'])}; finalists: "
+                         f"{len(sel['finalists'])}; candidates: {len(sel['candidates'])}")
+            lines.append(f"* **selected: {sel['selected']['name']}** (Nash rating {sel['selected']['rating']:+.3f}), "
+                         f"`{_rel(os.path.join(run_dir, sel['selected']['file']), base)}`")
+            lines.append("\n| candidate | Nash rating |\n|---|---|")
+            lines += [f"| {n} | {r:+.3f} |" for r, n in ratings]
     if plots:
         lines.append("\n### Plots\n")
         lines += [f"![{os.path.basename(p)}]({_rel(p, base)})" for p in plots]
@@ -91,23 +101,15 @@ def report(path: str, out: str = "") -> str:
     if os.path.exists(summary):
         cur = read_json(summary)
         lines.append("| stage | env steps | final success (per seed) | selected |\n|---|---|---|---|")
-        try:
+        with malformed(summary):
             for s, v in cur.items():
                 succ = ", ".join(f"{x:.3f}" for x in (v.get("eval") or {}).get("success_rate", []))
                 lines.append(f"| {s} | {v['env_steps']:,} | {succ or '-'} | {v.get('selected', {}).get('name', '-')} |")
-        except (KeyError, TypeError, ValueError, AttributeError) as e:
-            raise not_ours(summary, e) from None
         lines.append("")
     for run_dir in stages or [path]:
         drawable = any(os.path.exists(os.path.join(run_dir, f)) for f in ("metrics.jsonl", "selection.json"))
         plots = plot_dir(run_dir, PlotConfig()) if drawable else []  # a run stopped before its first chunk has none
-        try:
-            lines += stage_section(run_dir, base, plots)
-        except ConfigError:
-            raise
-        except (KeyError, TypeError, ValueError, IndexError, AttributeError) as e:
-            raise ConfigError(f"run directory {run_dir!r} holds a config.json, metrics.jsonl, sessions.jsonl or "
-                              f"selection.json that mjx_soccer did not write: {reason(e)}") from None
+        lines += stage_section(run_dir, base, plots)
     from mjx_soccer.checkpoint import write_atomic
     write_atomic(out, "\n".join(lines).encode())
     return out

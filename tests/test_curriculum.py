@@ -264,3 +264,24 @@ def test_a_2v2_pool_of_two_seeds_keeps_each_seed_s_learners_together(tmp_path):
     teams = np.asarray(selection.gather(params, pool.units)["b"])  # [unit, member]
     np.testing.assert_array_equal(teams, [[0, 1], [10, 11], [100, 101], [110, 111]])
     assert pool.agents[2:4] == ["seed1@720/learner0", "seed1@720/learner1"]
+
+
+def test_select_names_a_snapshot_that_is_not_a_training_snapshot(tmp_path, capsys):
+    """A policy file under snapshots/ without the run's meta (num_learners, env_steps), and a file
+    that is not a policy at all: one line naming the file, exit code 2."""
+    from mjx_soccer.agents.policy import save_agents
+    from mjx_soccer.agents.networks import NetworkConfig
+    from mjx_soccer.checkpoint import write_json
+    from mjx_soccer.config import to_dict
+
+    write_json(str(tmp_path / "config.json"), to_dict(parse_overrides(["stage=1v0", "preset=smoke"])))
+    snap = tmp_path / "snapshots" / "000000000008.msgpack"
+    snap.parent.mkdir()
+    save_agents(str(snap), {"w": np.zeros((1, 2))}, NetworkConfig(), ["agent0"], {})
+    assert select.main([str(tmp_path)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert f"'{snap}' is not a training snapshot" in err and "\n" not in err
+    snap.write_bytes(b"not msgpack")
+    assert select.main([str(tmp_path)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert f"'{snap}' is not a policy file" in err and "\n" not in err

@@ -272,13 +272,37 @@ def test_compiling_ahead_on_the_cpu_runs_in_the_calling_thread_and_keeps_errors_
 
     from mjx_soccer.training.loop import _in_background
 
-    assert jax.default_backend() == "cpu"
+    if jax.default_backend() != "cpu":
+        pytest.skip("the CPU's branch")
     ran_in = []
     done = _in_background("t", lambda: ran_in.append(threading.current_thread()) or 7)
     assert ran_in == [threading.current_thread()] and done.done() and done.result() == 7
     failed = _in_background("t", lambda: 1 / 0)
     with pytest.raises(ZeroDivisionError):
         failed.result()
+
+
+def test_compiling_ahead_elsewhere_runs_in_a_thread_of_its_own(monkeypatch):
+    """The GPU's branch of _in_background (the backend's name patched): fn runs in a named thread
+    while the caller goes on; its result and its error come from the future."""
+    import threading
+
+    from mjx_soccer.training import loop
+
+    monkeypatch.setattr(loop.jax, "default_backend", lambda: "gpu")
+    go, ran_in = threading.Event(), []
+
+    def fn():
+        go.wait(10)
+        ran_in.append(threading.current_thread().name)
+        return 7
+
+    done = loop._in_background("compile-test", fn)
+    assert not done.done()  # fn waits for the caller, so it cannot have run at the call
+    go.set()
+    assert done.result(timeout=10) == 7 and ran_in[0].startswith("compile-test")
+    with pytest.raises(ZeroDivisionError):
+        loop._in_background("compile-test", lambda: 1 / 0).result(timeout=10)
 
 
 def test_seeds_train_side_by_side_independently():

@@ -188,6 +188,7 @@ def _one_error_line(capsys) -> str:
 @pytest.mark.parametrize("files, needle", [
     ({"metrics.jsonl": '{"env_steps": 8}\n{"env_steps": 16, "wall\n'}, "metrics.jsonl' line 2 is not JSON"),
     ({"metrics.jsonl": '[1, 2]\n'}, "metrics.jsonl' line 1 is not a JSON object"),
+    ({"metrics.jsonl": b'{"env_steps": 8}\n\xff\xfe\n'}, "metrics.jsonl' line 2 is not JSON"),
     ({"metrics.jsonl": '{"wall_s": 1.0}\n'}, "metrics.jsonl' row 1 has no env_steps"),
     ({"selection.json": "{}"}, "selection.json' is not a file that mjx_soccer writes: no 'pool' in it"),
     ({"payoff.json": '{"competitors": ["a", "b"]'}, "payoff.json' is not JSON"),
@@ -195,7 +196,7 @@ def _one_error_line(capsys) -> str:
 ])
 def test_plot_of_files_that_are_not_a_runs_is_one_line_naming_the_file(tmp_path, capsys, files, needle):
     for name, text in files.items():
-        (tmp_path / name).write_text(text)
+        (tmp_path / name).write_bytes(text if isinstance(text, bytes) else text.encode())
     assert plot.main([str(tmp_path)]) == 2
     assert needle in _one_error_line(capsys)
 
@@ -206,36 +207,54 @@ def test_plot_refuses_a_dpi_it_cannot_draw(tmp_path, capsys, dpi):
     assert f"dpi={dpi} is not allowed: an integer from 1 to 2000" in _one_error_line(capsys)
 
 
+FULL_CONFIG = json.dumps({"stage": "1v0", "num_seeds": 1, "total_steps": 8, "eval_episodes": 2})
+
+
 @pytest.mark.parametrize("files, needle", [
     ({"config.json": "not json"}, "config.json' is not JSON"),
     ({"config.json": '{"stage": "1v0"}', "metrics.jsonl": '{"env_steps": 8}\n'},
-     "holds a config.json, metrics.jsonl, sessions.jsonl or selection.json that mjx_soccer did not write: no 'wall_s'"),
-    ({"config.json": "[]"}, "that mjx_soccer did not write"),
+     "config.json' is not a file that mjx_soccer writes: no 'num_seeds' in it"),
+    ({"config.json": "[]"}, "config.json' is not a file that mjx_soccer writes: TypeError"),
+    ({"config.json": FULL_CONFIG, "metrics.jsonl": '{"env_steps": 8}\n'},
+     "metrics.jsonl' is not a file that mjx_soccer writes: no 'wall_s' in it"),
+    ({"config.json": FULL_CONFIG, "sessions.jsonl": '{"device": "cpu"}\n'},
+     "sessions.jsonl' is not a file that mjx_soccer writes: no 'platform' in it"),
+    ({"config.json": FULL_CONFIG, "sessions.jsonl": b'\xff\xfe{}\n'}, "sessions.jsonl' line 1 is not JSON"),
 ])
 def test_report_of_files_that_are_not_a_runs_is_one_line(tmp_path, capsys, files, needle):
     for name, text in files.items():
-        (tmp_path / name).write_text(text)
+        (tmp_path / name).write_bytes(text if isinstance(text, bytes) else text.encode())
     assert report.main([str(tmp_path)]) == 2
     assert needle in _one_error_line(capsys)
     assert not (tmp_path / "report.md").exists()
 
 
 def test_a_file_that_is_not_a_policy_is_named(tmp_path, capsys):
-    from mjx_soccer import evaluate
-    from mjx_soccer.checkpoint import load_params
+    import re
 
-    for name, blob in (("text.msgpack", b"hello\n"), ("empty.msgpack", b""), ("map.msgpack", b"\x81\xa1a\x01")):
+    from flax import serialization
+
+    from mjx_soccer import evaluate
+    from mjx_soccer.agents.policy import load_agents
+
+    blobs = {"text.msgpack": b"hello\n", "empty.msgpack": b"", "map.msgpack": b"\x81\xa1a\x01",
+             "no_arrays.msgpack": serialization.msgpack_serialize({"params": {}, "meta": "{}"}),
+             "meta_list.msgpack": serialization.msgpack_serialize({"params": {"w": np.zeros((1, 2))}, "meta": "[]"})}
+    for name, blob in blobs.items():
         (tmp_path / name).write_bytes(blob)
-        with pytest.raises(ValueError, match=f"'{tmp_path / name}' is not a policy file"):
-            load_params(str(tmp_path / name))
-    assert evaluate.main([str(tmp_path / "text.msgpack"), "shipped:1v1"]) == 2
-    assert f"'{tmp_path / 'text.msgpack'}' is not a policy file" in _one_error_line(capsys)
+        with pytest.raises(ValueError, match=re.escape(f"'{tmp_path / name}' is not a policy file")):
+            load_agents(str(tmp_path / name))
+    for name in ("text.msgpack", "meta_list.msgpack"):
+        assert evaluate.main([str(tmp_path / name), "shipped:1v1"]) == 2
+        assert f"'{tmp_path / name}' is not a policy file" in _one_error_line(capsys)
 
 
 @pytest.mark.parametrize("options, needle", [
     (dict(width=161), "width=161 is not allowed with mp4=true: an even number"),
     (dict(height=5000), "height=5000 is not allowed: at most 4096 pixels"),
     (dict(seconds=3601.0), "seconds=3601.0 is not allowed: a positive number up to 3600"),
+    (dict(seconds=600.0, width=1280, height=720, gif=True),
+     r"gif=true is not allowed for 12,001 frames of 1280 x 720: a GIF's frames are held in memory \(30.9 GiB"),
 ])
 def test_render_refuses_frames_it_cannot_write_before_playing(options, needle):
     from mjx_soccer import render
@@ -246,12 +265,24 @@ def test_render_refuses_frames_it_cannot_write_before_playing(options, needle):
     render.RenderConfig(width=161, mp4=False, gif=True)  # a GIF takes any size
 
 
-def test_a_video_ffmpeg_refuses_leaves_no_empty_file(tmp_path):
+def test_a_video_streams_its_frames_and_one_ffmpeg_refuses_leaves_no_empty_file(tmp_path):
+    import imageio.v2 as imageio
+
     from mjx_soccer import render
 
-    with pytest.raises(RuntimeError, match="ffmpeg wrote no video"):
-        render.write_video([np.zeros((13, 15, 3), np.uint8)] * 3, str(tmp_path / "odd.mp4"), fps=20.0)
-    assert os.listdir(tmp_path) == []
+    drawn = []
+
+    def frames():  # a generator: write_video takes each frame as it comes
+        for v in range(0, 250, 50):
+            drawn.append(v)
+            yield np.full((12, 16, 3), v, np.uint8)
+
+    assert render.write_video(frames(), str(tmp_path / "clip.mp4"), fps=20.0) == 5 and len(drawn) == 5
+    assert len(imageio.mimread(str(tmp_path / "clip.mp4"), memtest=False)) == 5
+    for bad in ([np.zeros((13, 15, 3), np.uint8)] * 3, []):  # odd sizes (H.264 refuses), no frames
+        with pytest.raises(RuntimeError, match="ffmpeg wrote no video"):
+            render.write_video(bad, str(tmp_path / "bad.mp4"), fps=20.0)
+    assert os.listdir(tmp_path) == ["clip.mp4"]
 
 
 def test_render_help_needs_no_gl():

@@ -86,17 +86,22 @@ def load_agents(path: str):
 
     `names` describe the agents ("seed0/learner0" for run files, meta["names"] otherwise)."""
     from mjx_soccer.checkpoint import load_params
+    from mjx_soccer.config import reason
 
     params, meta = load_params(path)
-    axes = tuple(meta.get("axes", RUN_AXES))
-    lead = tuple(np.shape(jax.tree.leaves(params)[0])[:len(axes)])
-    n = int(np.prod(lead))
-    flat = jax.tree.map(lambda x: jnp.asarray(np.reshape(x, (n,) + np.shape(x)[len(axes):])), params)
-    if axes == RUN_AXES:
-        names = [f"seed{s}/learner{l}" for s in range(lead[0]) for l in range(lead[1])]
-    else:
-        names = list(meta.get("names", [f"agent{i}" for i in range(n)]))
-    return flat, net_from_meta(meta), meta, names
+    try:  # a msgpack of params and meta that save_params did not write (no arrays, meta of another shape)
+        axes = tuple(meta.get("axes", RUN_AXES))
+        lead = tuple(np.shape(jax.tree.leaves(params)[0])[:len(axes)])
+        n = int(np.prod(lead))
+        flat = jax.tree.map(lambda x: jnp.asarray(np.reshape(x, (n,) + np.shape(x)[len(axes):])), params)
+        if axes == RUN_AXES:
+            names = [f"seed{s}/learner{l}" for s in range(lead[0]) for l in range(lead[1])]
+        else:
+            names = list(meta.get("names", [f"agent{i}" for i in range(n)]))
+        net = net_from_meta(meta)
+    except (KeyError, TypeError, ValueError, IndexError, AttributeError) as e:
+        raise ValueError(f"{path!r} is not a policy file (its params or meta are not a policy's): {reason(e)}") from None
+    return flat, net, meta, names
 
 
 def save_agents(path: str, params, net: NetworkConfig, names: list[str], meta: dict) -> None:

@@ -180,7 +180,9 @@ def load_pool(run_dir: str):
     parts, names, seeds, steps, units, agents, net = [], [], [], [], [], [], None
     for f in files:
         params, net, meta, agent_names = load_agents(f)
-        learners, at = int(meta["num_learners"]), int(meta["env_steps"])
+        if not all(isinstance(meta.get(k), int) for k in ("num_learners", "env_steps")):
+            raise ValueError(f"{f!r} is not a training snapshot: its meta has no num_learners and env_steps")
+        learners, at = meta["num_learners"], meta["env_steps"]
         parts.append(params)
         for u in range(len(agent_names) // learners):
             seed = int(agent_names[u * learners].split("/")[0].removeprefix("seed"))

@@ -81,8 +81,9 @@ def _in_background(name: str, fn) -> concurrent.futures.Future:
     deserialize_executable, in this thread, loading the evaluation from the persistent compile
     cache while the first chunk trained: CI of 2026-12-17); 10 smoke runs and 160 staged loads
     did not crash again (benchmarks/RESULTS.md, twentieth session). On a 2-core CPU the
-    overlap saved 15-25 % of a smoke run's first minute; on a GPU, where programs load by
-    another path, it saves most of a compilation per run."""
+    overlap saved about 15 % of a cold smoke run's start (151 s against 177; 58 against 69). A
+    GPU backend loads its programs with its own code, and no GPU run has crashed there; the
+    overlap saves most of a compilation per run."""
     if jax.default_backend() == "cpu":
         future = concurrent.futures.Future()
         try:
