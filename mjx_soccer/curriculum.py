@@ -51,8 +51,13 @@ def parse(tokens: list[str]):
 
     cur_keys = [f.name for f in dataclasses.fields(CurriculumConfig)]
     sel_keys = [f.name for f in dataclasses.fields(SelectionConfig) if f.name != "seed"]
-    stage_keys = [f"{s}.{k}" for s in ORDER for k in sorted(TRAIN_KEYS - {"stage", "run_dir", "opponent"})]
-    common = sorted(TRAIN_KEYS - {"stage", "run_dir", "opponent"})
+    per_run = {"stage", "run_dir", "opponent", "distributed"}  # the curriculum sets these, or runs on one host
+    stage_keys = [f"{s}.{k}" for s in ORDER for k in sorted(TRAIN_KEYS - per_run)]
+    common = sorted(TRAIN_KEYS - per_run)
+    for t in tokens:
+        if t.split("=", 1)[0].rsplit(".", 1)[-1] == "distributed":
+            raise ConfigError(f"{t.split('=', 1)[0]}= is not allowed in the curriculum, which runs on one host: "
+                              f"train each stage with python -m mjx_soccer.train distributed=true")
     pairs = split_pairs(tokens, cur_keys + sel_keys + common + stage_keys)
     cur = build(CurriculumConfig, {k: v for k, v in pairs.items() if k in cur_keys})
     stages = cur.stage_list

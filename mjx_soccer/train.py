@@ -82,8 +82,10 @@ def run(cfg: TrainConfig, *, max_chunks: int | None = None, log=print) -> dict:
         trainer = Trainer(cfg, opponent_net)
     except ValueError as e:  # devices that do not divide the sizes: refused before anything is written
         raise ConfigError(str(e)) from None
+    primary = is_primary()  # in a multi-host run only process 0 writes the run's files (orbax's checkpoints: all)
     os.makedirs(run_dir, exist_ok=True)
-    checkpoint.write_json(config_path, to_dict(cfg))
+    if primary:
+        checkpoint.write_json(config_path, to_dict(cfg))
     layout_path = os.path.join(run_dir, "layout.json")  # the checkpoint's shapes depend on the device count
     if os.path.exists(layout_path):
         with open(layout_path) as f:
@@ -91,7 +93,8 @@ def run(cfg: TrainConfig, *, max_chunks: int | None = None, log=print) -> dict:
         if saved != trainer.num_devices:
             raise ConfigError(f"run_dir={run_dir!r} was trained on {saved} devices, this machine gives "
                               f"{trainer.num_devices}: resume with devices={saved}")
-    checkpoint.write_json(layout_path, {"devices": trainer.num_devices})
+    if primary:
+        checkpoint.write_json(layout_path, {"devices": trainer.num_devices})
     mngr = checkpoint.manager(os.path.join(run_dir, "checkpoints"), cfg.keep_checkpoints)
     if (mngr.latest_step() or 0) < cfg.num_iters:  # chunks to run: their program compiles while
         trainer.compile_chunk_ahead(opponents)  # init (the env's reset) compiles and runs
@@ -100,18 +103,22 @@ def run(cfg: TrainConfig, *, max_chunks: int | None = None, log=print) -> dict:
     if mngr.latest_step() is not None:
         step, runner = checkpoint.restore(mngr, runner)
         log(f"resuming {run_dir} from iteration {step} ({step * cfg.num_envs:,} env steps)")
-        _truncate_metrics(metrics_path, step * cfg.num_envs)
-    elif os.path.exists(metrics_path):
+        if primary:
+            _truncate_metrics(metrics_path, step * cfg.num_envs)
+    elif primary and os.path.exists(metrics_path):
         os.remove(metrics_path)
 
     from tensorboardX import SummaryWriter
     # purge_step hides events a killed run wrote after the checkpoint it resumes from.
-    board = SummaryWriter(os.path.join(run_dir, "tensorboard"), purge_step=int(runner.iteration) * cfg.num_envs + 1)
+    board = SummaryWriter(os.path.join(run_dir, "tensorboard"), purge_step=int(runner.iteration) * cfg.num_envs + 1,
+                          write_to_disk=primary)
     dev = jax.devices()[0]
-    with open(os.path.join(run_dir, "sessions.jsonl"), "a") as f:  # which machine ran which part
-        f.write(json.dumps({"started": time.strftime("%Y-%m-%dT%H:%M:%S%z"), "device": dev.device_kind,
-                            "platform": dev.platform, "jax": jax.__version__,
-                            "from_env_steps": int(runner.iteration) * cfg.num_envs}) + "\n")
+    if primary:
+        with open(os.path.join(run_dir, "sessions.jsonl"), "a") as f:  # which machine ran which part
+            f.write(json.dumps({"started": time.strftime("%Y-%m-%dT%H:%M:%S%z"), "device": dev.device_kind,
+                                "platform": dev.platform, "jax": jax.__version__,
+                                "processes": jax.process_count(),
+                                "from_env_steps": int(runner.iteration) * cfg.num_envs}) + "\n")
     eval_key = jax.random.PRNGKey(cfg.seed + 1_000_003)
     total_iters = cfg.num_iters
     # Chunks are iters_per_chunk long, and snapshot_every long in the last snapshot_fraction of
@@ -148,12 +155,13 @@ def run(cfg: TrainConfig, *, max_chunks: int | None = None, log=print) -> dict:
                 ev = {k: np.asarray(v).tolist() for k, v in jax.device_get(ev).items()}
                 row.update({f"eval/{k}": v for k, v in ev.items()})
                 last_eval = ev
-            with open(metrics_path, "a") as f:
-                f.write(json.dumps(row) + "\n")
+            if primary:
+                with open(metrics_path, "a") as f:
+                    f.write(json.dumps(row) + "\n")
             for tag, value in scalars(row).items():
                 board.add_scalar(tag, value, global_step=env_steps)
             board.flush()
-            if it > snap_from:
+            if it > snap_from and primary:
                 checkpoint.save_params(os.path.join(run_dir, "snapshots", f"{env_steps:012d}.msgpack"),
                                        runner.learners.actor, _meta(cfg, trainer, env_steps, opponent_names))
             if it // ckpt_iters > prev // ckpt_iters or final:
@@ -162,7 +170,7 @@ def run(cfg: TrainConfig, *, max_chunks: int | None = None, log=print) -> dict:
             rate = row["env_steps_per_s"]
             log(f"[{cfg.stage} {_bar(it / total_iters)}] {env_steps:,}/{total_iters * cfg.num_envs:,} steps | "
                 f"{rate:,.0f} steps/s{succ} | ETA {_eta((total_iters - it) * cfg.num_envs * cfg.num_seeds / rate)}")
-        if it >= total_iters:
+        if it >= total_iters and primary:
             checkpoint.save_params(os.path.join(run_dir, "final_policy.msgpack"), runner.learners.actor,
                                    _meta(cfg, trainer, it * cfg.num_envs, opponent_names))
     finally:
@@ -170,6 +178,13 @@ def run(cfg: TrainConfig, *, max_chunks: int | None = None, log=print) -> dict:
         board.close()
     return {"run_dir": run_dir, "iteration": it, "env_steps": it * cfg.num_envs, "eval": last_eval,
             "wall_s": time.time() - t_start, "finished": it >= total_iters}
+
+
+def is_primary() -> bool:
+    """Whether this process writes the run's own files: always on one host; process 0 of a
+    multi-host run (distributed=true), whose other processes train and checkpoint alongside."""
+    import jax
+    return jax.process_index() == 0
 
 
 def _meta(cfg: TrainConfig, trainer, env_steps: int, opponent_names: list[str]) -> dict:

@@ -180,6 +180,8 @@ def test_evaluate_writes_payoffs_ratings_and_metrics(curriculum_run, tmp_path):
     (curriculum.main, ["root=" + __file__, "preset=smoke"], "a file stands where a folder goes"),
     (evaluate.main, ["shipped:1v1", "format=1v1", "format=2v2"], "format is given twice"),
     (evaluate.main, ["shipped:1v1"], "give 1 competitor (shipped:1v1): a payoff needs at least two"),
+    (curriculum.main, ["distributed=true"], "distributed= is not allowed in the curriculum, which runs on one host"),
+    (curriculum.main, ["2v2.distributed=true"], "2v2.distributed= is not allowed in the curriculum"),
 ])
 def test_bad_input_exits_2_with_one_line(main, args, needle, capsys):
     assert main(args) == 2

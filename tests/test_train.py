@@ -41,6 +41,18 @@ def test_smoke_run_writes_every_artefact(smoke_run):
     assert events["eval/success_rate"][-1] == (800, pytest.approx(rows[-1]["eval/success_rate"][0]))
 
 
+@pytest.mark.slow
+def test_a_process_other_than_the_first_writes_only_checkpoints(tmp_path, monkeypatch):
+    """A multi-host run's process > 0 (train.is_primary patched): it trains and checkpoints
+    alongside process 0 (orbax coordinates the checkpoints), and writes none of the run's own
+    files, so that metrics, sessions, snapshots and policies are not written once per host."""
+    monkeypatch.setattr(train, "is_primary", lambda: False)
+    run_dir = str(tmp_path / "run")
+    assert train.main(["stage=1v0", "preset=smoke", f"run_dir={run_dir}"]) == 0
+    assert sorted(os.listdir(run_dir)) == ["checkpoints"]
+    assert sorted(os.listdir(os.path.join(run_dir, "checkpoints"))) == ["100", "80"]
+
+
 def _tensorboard_scalars(logdir: str) -> dict[str, list[tuple[int, float]]]:
     """{tag: [(step, value)]} read back from the TFRecord event files (length, crc, Event proto, crc)."""
     import struct
