@@ -20,11 +20,16 @@ bytes accessed and flops per match, whose differences are each stage's share of 
 traffic. They are the compiler's estimates for this backend's fusions (a GPU fuses differently
 from a CPU), not measurements; a memory-bound step runs at about bandwidth / bytes physics steps
 per second. The empty prefix reads the model's per-match fields and copies the state in and out.
+XLA's cost analysis counts a loop's body once, whatever its trip count, so these programs write
+out the solver's iterations and each line search's steps (`count_every_iteration`: the same
+arithmetic; under vmap both are selects anyway). Until 2026-12-17's twentieth session they did
+not, and the solver's row held one iteration and one line-search step.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 import sys
 
@@ -38,13 +43,16 @@ configure_cpu_threads()
 from mjx_soccer.env import make, physics  # noqa: E402  (first: it imports mujoco.mjx without the Warp notices)
 
 from mujoco.mjx._src import collision_driver, constraint, forward, smooth  # noqa: E402
+from mujoco.mjx._src import solver as mjx_solver  # noqa: E402
 
 from benchmarks.env_sps import parse_env_options  # noqa: E402
 from benchmarks.timing import timed  # noqa: E402
 
-def stages(cfg):
-    """The arena's physics step as MJX's stages, with cfg's mass-matrix factor and solver."""
+def stages(cfg, unroll_solver: bool | None = None):
+    """The arena's physics step as MJX's stages, with cfg's mass-matrix factor and solver (its
+    iterations written out with unroll_solver=True; default: cfg's)."""
     bm = cfg.block_mass
+    unroll = cfg.unroll_solver if unroll_solver is None else unroll_solver
     return [
         ("kinematics + com", lambda m, d: smooth.com_pos(m, smooth.kinematics(m, d))),
         ("crb + factor_m", lambda m, d: physics.factor_mass(m, smooth.crb(m, d), bm)),
@@ -52,7 +60,7 @@ def stages(cfg):
         ("make_constraint + transmission", lambda m, d: smooth.transmission(m, constraint.make_constraint(m, d))),
         ("fwd_velocity", forward.fwd_velocity),
         ("actuation + acceleration", lambda m, d: physics.acceleration(m, forward.fwd_actuation(m, d), bm)),
-        ("solver", lambda m, d: physics.solve(m, d, cfg.unroll_solver, bm)),
+        ("solver", lambda m, d: physics.solve(m, d, unroll, bm)),
         ("euler integrate", forward.euler),
     ]
 
@@ -123,14 +131,41 @@ def main(argv=None) -> int:
     print(f"{'control step: env.step total':>32} {t_env / args.batch * 1e9:>30.1f}")
     print(f"{'env.step match-steps/s':>32} {args.batch / t_env:>30,.0f}")
     if args.cost:
-        print_cost(pipeline, models, data)
+        print_cost(env.cfg, models, data)
     return 0
+
+
+def _line_search_written_out(cond_fun, body_fun, init_val, max_iter):
+    """mujoco.mjx._src.solver._while_loop_scan (the line search's loop: a scan of max_iter steps,
+    each a cond that stops at cond_fun) as max_iter steps of straight-line code, each kept where
+    the loop would still run: the same values, every step visible to XLA's cost analysis."""
+    val, go = init_val, cond_fun(init_val)
+    for _ in range(max_iter):
+        new = body_fun(val)
+        val = jax.tree.map(lambda a, b: jnp.where(go, a, b), new, val)
+        go = go & cond_fun(new)
+    return val
+
+
+@contextlib.contextmanager
+def count_every_iteration():
+    """Inside: MJX's line search traces with its steps written out (_line_search_written_out), so
+    that a cost analysis counts each of them; stages(cfg, unroll_solver=True) does the same for
+    the solver's iterations."""
+    scan = mjx_solver._while_loop_scan  # (an AttributeError if MJX renames it: the patch would do nothing)
+    mjx_solver._while_loop_scan = _line_search_written_out
+    try:
+        yield
+    finally:
+        mjx_solver._while_loop_scan = scan
 
 
 def stage_costs(pipeline, models, data) -> list[tuple[str, float, float]]:
     """[(stage, bytes, flops)] per match of one physics step, each the difference of XLA's cost
     analysis of the prefix that ends with the stage and of the one before it; the first row
-    ("state and model") is the empty prefix."""
+    ("state and model") is the empty prefix. Give it a pipeline whose loops are written out
+    (stages(cfg, unroll_solver=True), traced inside count_every_iteration): XLA counts a loop's
+    body once."""
     batch = jax.tree.leaves(data)[0].shape[0]
     rows, prev = [], (0.0, 0.0)
     for k in range(len(pipeline) + 1):
@@ -146,10 +181,13 @@ def stage_costs(pipeline, models, data) -> list[tuple[str, float, float]]:
     return rows
 
 
-def print_cost(pipeline, models, data) -> None:
-    rows = stage_costs(pipeline, models, data)
+def print_cost(cfg, models, data) -> None:
+    """The cost table of cfg's physics step, every solver iteration and line-search step counted."""
+    with count_every_iteration():
+        rows = stage_costs(stages(cfg, unroll_solver=True), models, data)
     total = sum(b for _, b, _ in rows)
-    print(f"\nXLA's cost analysis, one physics step per match ({jax.default_backend()}'s fusions; estimates)")
+    print(f"\nXLA's cost analysis, one physics step per match ({jax.default_backend()}'s fusions; estimates; "
+          f"every solver iteration and line-search step counted)")
     print(f"{'stage':>32} {'KB':>9} {'share':>7} {'kflop':>9}")
     for name, b, f in rows:
         print(f"{name:>32} {b / 1e3:>9.1f} {b / total:>7.1%} {f / 1e3:>9.1f}")

@@ -7,6 +7,7 @@ import os
 import re
 import sys
 
+import jax
 import numpy as np
 import pytest
 
@@ -69,6 +70,27 @@ def _table_row(out: str, first_cell: str) -> list[str]:
 
 def _number(cell: str) -> float:
     return float(cell.replace(",", "").rstrip("%x"))
+
+
+@pytest.mark.slow
+def test_the_cost_table_counts_every_solver_iteration_and_line_search_step():
+    """XLA's cost analysis counts a loop's body once: written out (count_every_iteration and the
+    unrolled solver), the solver's bytes grow, and the physics step's values stay the same."""
+    from mjx_soccer.env import make, physics
+
+    env = make(1, 1)
+    cfg = env.cfg
+    state = jax.jit(jax.vmap(env.reset))(jax.random.split(jax.random.PRNGKey(0), 2))
+    models = jax.vmap(env.match_model)(state.pitch)
+    looped = dict((n, b) for n, b, _ in env_profile.stage_costs(env_profile.stages(cfg)[-2:-1], models, state.data))
+    with env_profile.count_every_iteration():
+        written = dict((n, b) for n, b, _ in env_profile.stage_costs(env_profile.stages(cfg, unroll_solver=True)[-2:-1],
+                                                                     models, state.data))
+        out = jax.jit(jax.vmap(lambda m, d: physics.step(m, d, True, cfg.block_mass)))(models, state.data)
+    ref = jax.jit(jax.vmap(lambda m, d: physics.step(m, d, False, cfg.block_mass)))(models, state.data)
+    np.testing.assert_allclose(np.asarray(out.qvel), np.asarray(ref.qvel), rtol=1e-5, atol=1e-6)
+    # 3 iterations of 2 line-search steps each against one of one, less the start both count
+    assert written["solver"] > 1.5 * looped["solver"], (written, looped)
 
 
 @pytest.mark.slow
