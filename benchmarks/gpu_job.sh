@@ -73,7 +73,7 @@
 #               1/120 s (passes parity) and the arena before the fifteenth session's levers. About 3 minutes. Ran 2026-12-15 on an H100.
 #   arenaprofile  issue 2: benchmarks/env_profile.py --cost, 2v2 at 65,536 matches (stage by stage: time and XLA's bytes). About 4 minutes.
 #   blockmass   issue 2: env_sps 2v2 and 1v1 at 65,536 matches, the defaults (the mass matrix tree by tree,
-#               eighteenth session) against block_mass=false and physics 1/120 s. About 4 minutes.
+#               eighteenth session) against block_mass=false, physics 1/120 s and ls_iterations=1. About 5 minutes.
 #   seeds1v1    issue 3's 1v1 throughput over the seeds of one program: the 1v1 training chunk at the
 #               defaults with 1, 2 and 4 seeds (train_profile --parts chunk). About 5 minutes.
 #   batch1v1    issue 3's 1v1 throughput target (>= 100k env steps/s): the 1v1 training chunk at
@@ -257,12 +257,13 @@ blockmass() {  # issue 2: the eighteenth session's arena (the mass matrix factor
   # elementwise code, block_mass, the default since; the solver's start context kept) against
   # block_mass=false (MJX's dense Cholesky and triangular solves: batched cuSOLVER/cuBLAS kernels)
   # and the 1/120 s physics step; the seventeenth session's H100 rows: 375,341 / 620,690 (2v2),
-  # 798,083 / 1,322,179 (1v1)
-step "env_sps 2v2, 1v1 at 65,536 matches: defaults against block_mass=false and physics 1/120 s"
+  # 798,083 / 1,322,179 (1v1). Also CG with one line-search step (passes the parity table, 76 KB
+  # fewer of a 695 KB physics step on the CPU: twentieth session; predicted about 1.1x).
+step "env_sps 2v2, 1v1 at 65,536 matches: defaults against block_mass=false, physics 1/120 s and ls_iterations=1"
 for sc in 2v2 1v1; do
   python3 benchmarks/env_sps.py --scenarios $sc --batch-sizes 65536 --steps 40 --repeats 2 --dm-control-steps 0 \
     --json $J/blockmass.jsonl --against block_mass=false --against physics_timestep=1/120 \
-    2>&1 | quiet >> "$J/env_sps.log"
+    --against ls_iterations=1 2>&1 | quiet >> "$J/env_sps.log"
 done
 }
 
