@@ -90,6 +90,7 @@ def test_solver_option_reaches_the_model():
     assert (newton.opt.solver, newton.opt.iterations, newton.opt.ls_iterations) == (mujoco.mjtSolver.mjSOL_NEWTON, 5, 3)
 
 
+@pytest.mark.slow  # the default suite's time (about 10 min): long on the CPU
 def test_the_physics_step_is_mjx_step_bit_for_bit(compiled):
     """physics.step keeps the solver's chosen start context instead of rebuilding it: the same
     numbers as mjx.step. Matches mid-play (the warm start usually wins), fresh (warm start zero) and
@@ -115,6 +116,7 @@ def test_the_physics_step_is_mjx_step_bit_for_bit(compiled):
     np.testing.assert_array_equal(np.asarray(ours._impl.efc_force), np.asarray(theirs._impl.efc_force))
 
 
+@pytest.mark.slow  # the default suite's time (about 10 min): long on the CPU
 def test_the_mass_matrix_tree_by_tree(compiled):
     """block_factor / block_solve: the ball's and each walker's block of M, the same factor and
     solution as a dense Cholesky; the default (block_mass) steps as MJX's dense path to float noise
@@ -141,7 +143,8 @@ def test_the_mass_matrix_tree_by_tree(compiled):
     np.testing.assert_allclose(np.asarray(jnp.einsum("bij,bj->bi", mass, solved)), np.asarray(x), atol=1e-5)
 
 
-@pytest.mark.parametrize("solver", ["cg", pytest.param("newton", marks=pytest.mark.slow)])
+@pytest.mark.slow  # the default suite's time: one more env compiled
+@pytest.mark.parametrize("solver", ["cg", "newton"])
 def test_unrolled_solver_steps_as_mjx_step(compiled, solver):
     """unroll_solver=True: the solver's while loop written out, the same physics to float noise."""
     options = {} if solver == "cg" else {"solver": solver}  # cg: the default env the other tests share
@@ -422,6 +425,7 @@ def test_mirror_symmetry(compiled, home, away):
         s = s2
 
 
+@pytest.mark.slow  # the default suite's time (about 10 min): long on the CPU
 def test_no_nan_over_long_random_rollouts(compiled):
     """Default solver settings (3 CG iterations) stay finite over 30 s of random play."""
     c = compiled(2, 2)

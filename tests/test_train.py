@@ -257,6 +257,7 @@ def test_every_chunk_length_is_one_compiled_program():
     assert len(texts) == 1
 
 
+@pytest.mark.slow  # the default suite's time (about 10 min): its own programs
 def test_a_chunk_compiled_ahead_runs_as_train_chunk():
     """compile_chunk_ahead compiles the chunk for init's runner while init runs; run_chunk then
     uses that program for every chunk length (train_chunk's jit never compiles) and gives what
@@ -385,6 +386,7 @@ def test_stagger_starts_spreads_the_first_time_limits_and_keeps_the_kick_offs():
     np.testing.assert_array_equal(np.asarray(runners["true"].env.data.qpos), np.asarray(runners["false"].env.data.qpos))
 
 
+@pytest.mark.slow  # the default suite's time (about 10 min): its own programs
 def test_grouped_updates_compute_what_the_cond_on_the_step_count_does():
     """When policy_delay divides updates_per_iter the loop's updates run as groups of critic
     steps and one actor step, without a lax.cond; the learners come out as the cond path's (1v1,
