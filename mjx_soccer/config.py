@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import dataclasses
 import fractions
+import json
 import math
 import os
 import types
@@ -31,6 +32,15 @@ def reason(e: Exception) -> str:
     """Why a file could not be read, in a few words: "no 'key' in it" for a missing key, else the
     error's type and first line."""
     return f"no {e} in it" if isinstance(e, KeyError) else f"{type(e).__name__}: {e}".splitlines()[0]
+
+
+def require_folder(options, name: str = "out") -> None:
+    """ConfigError unless options' field `name` can be a folder to write into: not empty, and not
+    an existing file (checked before any work, not when the results are written)."""
+    path = getattr(options, name)
+    if not path.strip() or (os.path.exists(path) and not os.path.isdir(path)):
+        raise ConfigError(f"{name}={path!r} is not allowed: a folder to write into "
+                          f"({'it is a file' if path.strip() else 'not empty'})")
 
 
 def require_positive(options, names, minimum: int = 1) -> None:
@@ -152,6 +162,8 @@ class TrainConfig:
                                 "iters_per_chunk", "eval_episodes", "eval_every", "checkpoint_every",
                                 "snapshot_every", "keep_checkpoints", "n_step", "ls_iterations"))
         require_positive(self, ("updates_per_iter", "random_steps", "learning_starts", "devices"), minimum=0)
+        if not 0 <= self.seed < 2**31:
+            bad("seed", "an integer in [0, 2**31)")
         if self.lr_per_seed and len(self.lr_per_seed) != self.num_seeds:
             bad("lr_per_seed", f"one learning rate per seed: {self.num_seeds} (num_seeds)")
         if not all(math.isfinite(v) and v >= 0 for v in self.lr_per_seed):
@@ -219,6 +231,8 @@ _FIELDS = {f.name: f for f in dataclasses.fields(TrainConfig)}
 def parse_number(text: str) -> float:
     """A finite number (0.005, 1e-4) or a fraction (physics_timestep=1/120); ValueError if neither
     (nan and inf included: no option takes them)."""
+    if not text.isascii():
+        raise ValueError(f"{text!r} is not a number")
     try:
         value = float(text)
     except ValueError:
@@ -248,6 +262,8 @@ def cast_field(cls, name: str, text: str):
         raise ConfigError(f"{name}={text!r} is not allowed: true or false")
     if hint is int:
         try:
+            if not text.isascii():
+                raise ValueError(text)
             return int(text.replace("_", ""))
         except ValueError:
             raise ConfigError(f"{name}={text!r} is not allowed: an integer (write 500000, not 5e5)") from None
@@ -259,23 +275,33 @@ def cast_field(cls, name: str, text: str):
     if typing.get_origin(hint) is tuple:
         item = typing.get_args(hint)[0]
         try:
-            return tuple(item(x) for x in text.strip("()[] ").split(",") if x.strip())
+            cast = parse_number if item is float else item
+            return tuple(cast(x) for x in text.strip("()[] ").split(",") if x.strip())
         except ValueError:
             example = "256,256" if item is int else "1e-4,3e-4"
             raise ConfigError(f"{name}={text!r} is not allowed: comma-separated {item.__name__}s like {example}") from None
     return text
 
 
-def _load_yaml(name: str, section: str | None = None) -> dict:
+def _load_yaml(name: str, section: str | None = None, kind: str = "preset") -> dict:
     """configs/<name>.yaml as strings: its training keys, or the mapping under `section`
-    (a preset's `selection:` keys for the curriculum's selections)."""
+    (a preset's `selection:` keys for the curriculum's selections). kind "stage": one of the
+    stage files; "preset": one of the others (a stage's file sets its stage, so it is no preset)."""
+    names = sorted(f[:-5] for f in os.listdir(CONFIG_DIR) if f.endswith(".yaml"))
+    allowed = [n for n in names if (n in STAGES) == (kind == "stage")]
+    if name not in allowed:
+        raise ConfigError(f"{kind} {name!r} is not allowed: one of {allowed}")
     path = os.path.join(CONFIG_DIR, f"{name}.yaml")
-    if not os.path.exists(path):
-        choices = sorted(f[:-5] for f in os.listdir(CONFIG_DIR) if f.endswith(".yaml"))
-        raise ConfigError(f"preset {name!r} is not allowed: one of {choices}")
-    with open(path) as f:
-        values = yaml.safe_load(f) or {}
-    values = values.get(section) or {} if section else {k: v for k, v in values.items() if not isinstance(v, dict)}
+    try:
+        with open(path) as f:
+            values = yaml.safe_load(f) or {}
+    except yaml.YAMLError as e:
+        raise ConfigError(f"{path!r} is not YAML: {reason(e)}") from None
+    if section and isinstance(values, dict):
+        values = values.get(section) or {}
+    if not isinstance(values, dict):
+        raise ConfigError(f"{path!r} is not allowed: {section + ' in it ' if section else ''}must be a mapping of key: value")
+    values = values if section else {k: v for k, v in values.items() if not isinstance(v, dict)}
     return {k: str(v) if not isinstance(v, (list, tuple)) else ",".join(map(str, v)) for k, v in values.items()}
 
 
@@ -313,7 +339,7 @@ def parse_overrides(tokens: list[str]) -> TrainConfig:
     stage = pairs.get("stage", "1v0")
     if stage not in STAGES:
         raise ConfigError(f"stage={stage!r} is not allowed: one of {sorted(STAGES)}")
-    merged = dict(_load_yaml(stage))
+    merged = dict(_load_yaml(stage, kind="stage"))
     if pairs.get("preset"):
         merged.update(_load_yaml(pairs["preset"]))
     merged.update(pairs)
@@ -336,3 +362,35 @@ def from_dict(values: dict) -> TrainConfig:
     """A saved config.json (its fields; PREDATED for those it lacks, the defaults for the rest)."""
     values = PREDATED | values
     return TrainConfig(**{k: tuple(v) if isinstance(v, list) else v for k, v in values.items() if k in _FIELDS})
+
+
+def _json_value_fits(hint, value) -> bool:
+    """Whether a config.json value has the type of a TrainConfig field's annotation."""
+    if isinstance(hint, types.UnionType) or typing.get_origin(hint) is typing.Union:
+        return value is None or _json_value_fits([a for a in typing.get_args(hint) if a is not type(None)][0], value)
+    if typing.get_origin(hint) is tuple:
+        return isinstance(value, list) and all(_json_value_fits(typing.get_args(hint)[0], v) for v in value)
+    if hint is float:
+        return isinstance(value, (int, float)) and not isinstance(value, bool)
+    if hint is int:
+        return isinstance(value, int) and not isinstance(value, bool)
+    return isinstance(value, hint)
+
+
+def read_run_config(run_dir: str) -> TrainConfig:
+    """run_dir/config.json as a TrainConfig (from_dict); ConfigError naming the file when it is
+    not a run's: not JSON, not an object, a value of the wrong type, or settings refused today."""
+    path = os.path.join(run_dir, "config.json")
+    hints = typing.get_type_hints(TrainConfig)
+    try:
+        with open(path, "rb") as f:
+            values = json.load(f)
+        if not isinstance(values, dict):
+            raise ValueError("not a JSON object")
+        for k, v in values.items():
+            if k in hints and not _json_value_fits(hints[k], v):
+                raise ValueError(f"{k}={v!r} is not of type {getattr(hints[k], '__name__', hints[k])}")
+        return from_dict(values)
+    except (OSError, ValueError, TypeError) as e:  # ConfigError (a ValueError) too: its one line
+        why = str(e) if type(e) in (ConfigError, ValueError) else reason(e)  # ours: the message alone
+        raise ConfigError(f"{path!r} is not a run's config.json: {why}") from None

@@ -25,7 +25,7 @@ import sys
 import time
 
 from mjx_soccer.cli import command
-from mjx_soccer.config import STAGES, ConfigError, TrainConfig, _load_yaml, build, parse_overrides, split_pairs
+from mjx_soccer.config import STAGES, ConfigError, TrainConfig, _load_yaml, build, parse_overrides, reason, split_pairs
 
 ORDER = ("1v0", "1v1", "2v2")
 TRAIN_KEYS = {f.name for f in dataclasses.fields(TrainConfig)}
@@ -36,6 +36,10 @@ class CurriculumConfig:
     root: str = "runs/curriculum"
     stages: str = "1v0,1v1,2v2"
     """Stages to run, in curriculum order; a later stage needs the earlier ones' selections in root."""
+
+    def __post_init__(self):
+        if not self.root.strip():
+            raise ConfigError(f"root={self.root!r} is not allowed: a folder for the stages' run directories")
 
     @property
     def stage_list(self) -> list[str]:
@@ -89,8 +93,14 @@ def run(tokens: list[str], log=print) -> dict:
     summary_path = os.path.join(cur.root, "curriculum.json")
     summary = {}
     if os.path.exists(summary_path):
-        with open(summary_path) as f:
-            summary = json.load(f)
+        try:
+            with open(summary_path, "rb") as f:
+                summary = json.load(f)
+            if not isinstance(summary, dict):
+                raise ValueError("not a JSON object")
+        except (OSError, ValueError) as e:  # ConfigError: nothing of it is overwritten
+            why = str(e) if type(e) is ValueError else reason(e)
+            raise ConfigError(f"{summary_path!r} is not a curriculum's summary: {why}") from None
     for s, cfg in cfgs.items():
         t0 = time.time()
         log(f"== stage {s} -> {cfg.resolved_run_dir}" + (f" (opponent {cfg.opponent})" if cfg.opponent else ""))

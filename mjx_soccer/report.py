@@ -95,6 +95,8 @@ def report(path: str, out: str = "") -> str:
     if not stages and not is_run:
         raise ConfigError(f"path {path!r} is not allowed: neither a run directory (config.json) nor a curriculum root")
     out = out or os.path.join(path, "report.md")
+    if os.path.isdir(out):
+        raise ConfigError(f"out={out!r} is not allowed: a file to write the report to (it is a folder)")
     base = os.path.dirname(os.path.abspath(out))
     lines = [f"# mjx_soccer report: `{os.path.abspath(path)}`\n"]
     summary = os.path.join(path, "curriculum.json")

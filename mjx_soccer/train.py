@@ -21,7 +21,7 @@ import sys
 import time
 
 from mjx_soccer.cli import command
-from mjx_soccer.config import ConfigError, TrainConfig, from_dict, parse_overrides, to_dict
+from mjx_soccer.config import ConfigError, TrainConfig, parse_overrides, read_run_config, reason, to_dict
 
 
 def load_opponents(cfg: TrainConfig):
@@ -69,11 +69,7 @@ def run(cfg: TrainConfig, *, max_chunks: int | None = None, log=print) -> dict:
     run_dir = cfg.resolved_run_dir
     config_path = os.path.join(run_dir, "config.json")
     if os.path.exists(config_path):
-        with open(config_path) as f:
-            try:
-                old = from_dict(json.load(f))
-            except (ValueError, TypeError) as e:  # not JSON, not an object, or settings refused today
-                raise ConfigError(f"run_dir={run_dir!r} holds a config.json that is not a run's: {e}") from None
+        old = read_run_config(run_dir)  # ConfigError naming the file if it is not a run's
         changed = [k for k, v in to_dict(cfg).items() if to_dict(old).get(k) != v and k != "preset"]
         if changed:
             raise ConfigError(f"run_dir={run_dir!r} holds a run with other settings ({', '.join(changed)}): "
@@ -88,8 +84,14 @@ def run(cfg: TrainConfig, *, max_chunks: int | None = None, log=print) -> dict:
         checkpoint.write_json(config_path, to_dict(cfg))
     layout_path = os.path.join(run_dir, "layout.json")  # the checkpoint's shapes depend on the device count
     if os.path.exists(layout_path):
-        with open(layout_path) as f:
-            saved = json.load(f)["devices"]
+        try:
+            with open(layout_path, "rb") as f:
+                saved = json.load(f)["devices"]
+            if not isinstance(saved, int) or isinstance(saved, bool) or saved < 1:
+                raise ValueError(f"devices={saved!r} is not a positive integer")
+        except (OSError, ValueError, TypeError, KeyError) as e:
+            why = str(e) if type(e) is ValueError else reason(e)
+            raise ConfigError(f"{layout_path!r} is not a run's layout.json ({{\"devices\": N}}): {why}") from None
         if saved != trainer.num_devices:
             raise ConfigError(f"run_dir={run_dir!r} was trained on {saved} devices, this machine gives "
                               f"{trainer.num_devices}: resume with devices={saved}")

@@ -182,6 +182,11 @@ def test_evaluate_writes_payoffs_ratings_and_metrics(curriculum_run, tmp_path):
     (evaluate.main, ["shipped:1v1"], "give 1 competitor (shipped:1v1): a payoff needs at least two"),
     (curriculum.main, ["distributed=true"], "distributed= is not allowed in the curriculum, which runs on one host"),
     (curriculum.main, ["2v2.distributed=true"], "2v2.distributed= is not allowed in the curriculum"),
+    (curriculum.main, ["root=", "preset=smoke"], "root='' is not allowed: a folder for the stages' run directories"),
+    (curriculum.main, ["preset=../configs/smoke"], "preset '../configs/smoke' is not allowed: one of ['smoke']"),
+    (evaluate.main, ["shipped:1v1", "shipped:1v1", "out=" + __file__],
+     f"out={__file__!r} is not allowed: a folder to write into (it is a file)"),
+    (evaluate.main, ["shipped:1v1", "shipped:1v1", "out="], "out='' is not allowed: a folder to write into (not empty)"),
 ])
 def test_bad_input_exits_2_with_one_line(main, args, needle, capsys):
     assert main(args) == 2
@@ -266,6 +271,26 @@ def test_a_2v2_pool_of_two_seeds_keeps_each_seed_s_learners_together(tmp_path):
     teams = np.asarray(selection.gather(params, pool.units)["b"])  # [unit, member]
     np.testing.assert_array_equal(teams, [[0, 1], [10, 11], [100, 101], [110, 111]])
     assert pool.agents[2:4] == ["seed1@720/learner0", "seed1@720/learner1"]
+
+
+def test_a_run_or_curriculum_file_that_is_not_ours_is_named(tmp_path, capsys):
+    """select of a run whose config.json is not a run's, and the curriculum over a root whose
+    curriculum.json is not a summary: one line naming the file, exit code 2, the file kept."""
+    config_path = tmp_path / "config.json"
+    for text, needle in (("xx", "JSONDecodeError"), ("[1, 2]", "not a JSON object"),
+                         ('{"stage": "1v0", "num_envs": "abc"}', "num_envs='abc' is not of type int")):
+        config_path.write_text(text)
+        assert select.main([str(tmp_path)]) == 2
+        err = capsys.readouterr().err.strip()
+        assert f"{str(config_path)!r} is not a run's config.json: {needle}" in err and "\n" not in err
+    summary = tmp_path / "cur" / "curriculum.json"
+    summary.parent.mkdir()
+    for text, needle in (("garbage", "JSONDecodeError"), ("[]", "not a JSON object")):
+        summary.write_text(text)
+        assert curriculum.main([f"root={summary.parent}", "preset=smoke", "stages=1v1"]) == 2
+        err = capsys.readouterr().err.strip()
+        assert f"{str(summary)!r} is not a curriculum's summary: {needle}" in err and "\n" not in err
+        assert summary.read_text() == text
 
 
 def test_select_names_a_snapshot_that_is_not_a_training_snapshot(tmp_path, capsys):

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from mjx_soccer import checkpoint, train
-from mjx_soccer.config import parse_overrides
+from mjx_soccer.config import parse_overrides, to_dict
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -97,6 +97,12 @@ def _tensorboard_scalars(logdir: str) -> dict[str, list[tuple[int, float]]]:
     (["num_envs=abc", "num_envs=8"], "num_envs is given twice (num_envs='abc', num_envs='8')"),
     (["preset=smoke", "time_limit=inf"], "time_limit='inf' is not allowed: a finite number"),
     (["preset=smoke", "run_dir=" + __file__], f"cannot use {__file__!r}: a file stands where a folder goes"),
+    (["preset=../configs/smoke"], "preset '../configs/smoke' is not allowed: one of ['smoke']"),  # no paths
+    (["preset=1v1"], "preset '1v1' is not allowed: one of ['smoke']"),  # a stage's file: stage=1v1
+    (["seed=-1"], "seed=-1 is not allowed: an integer in [0, 2**31)"),
+    (["seed=" + "9" * 23], "seed=" + "9" * 23 + " is not allowed: an integer in [0, 2**31)"),
+    (["num_envs=\u0661\u0660\u0660"], "num_envs='\u0661\u0660\u0660' is not allowed: an integer"),  # Arabic-Indic 100
+    (["lr_per_seed=1e-4,nan"], "lr_per_seed='1e-4,nan' is not allowed: comma-separated floats"),
 ])
 def test_bad_overrides_exit_2_with_one_line(args, needle, capsys):
     assert train.main(args) == 2
@@ -118,10 +124,24 @@ def test_a_refused_run_writes_nothing(tmp_path, capsys):
     assert train.main(["preset=smoke", "devices=64", f"run_dir={run_dir}"]) == 2
     assert "devices=64 is not allowed" in capsys.readouterr().err and not run_dir.exists()
     run_dir.mkdir()
-    (run_dir / "config.json").write_text("{not json")
-    assert train.main(["preset=smoke", f"run_dir={run_dir}"]) == 2
-    err = capsys.readouterr().err.strip()
-    assert f"run_dir={str(run_dir)!r} holds a config.json that is not a run's" in err and "\n" not in err
+    config_path, layout_path = run_dir / "config.json", run_dir / "layout.json"
+    for text, needle in (("{not json", "JSONDecodeError"), ("[1, 2]", "not a JSON object"),
+                         ('{"stage": "1v0", "num_envs": "abc"}', "num_envs='abc' is not of type int"),
+                         ('{"stage": "1v0", "seed": -1}', "seed=-1 is not allowed")):
+        config_path.write_text(text)
+        assert train.main(["preset=smoke", f"run_dir={run_dir}"]) == 2
+        err = capsys.readouterr().err.strip()
+        assert f"{str(config_path)!r} is not a run's config.json: " in err and needle in err and "\n" not in err
+        assert config_path.read_text() == text  # nothing of it overwritten
+    cfg = parse_overrides(["preset=smoke", f"run_dir={run_dir}"])
+    for text, needle in (("garbage", "JSONDecodeError"), ("{}", "no 'devices' in it"), ("[1]", "TypeError"),
+                         ('{"devices": 0}', "devices=0 is not a positive integer")):
+        checkpoint.write_json(str(config_path), to_dict(cfg))
+        layout_path.write_text(text)
+        assert train.main(["preset=smoke", f"run_dir={run_dir}"]) == 2
+        err = capsys.readouterr().err.strip()
+        assert f"{str(layout_path)!r} is not a run's layout.json" in err and needle in err and "\n" not in err
+        assert layout_path.read_text() == text
 
 
 def test_a_bad_override_from_the_shell_prints_one_line_in_all():

@@ -229,6 +229,14 @@ def test_report_of_files_that_are_not_a_runs_is_one_line(tmp_path, capsys, files
     assert not (tmp_path / "report.md").exists()
 
 
+def test_report_refuses_a_folder_as_its_file_before_the_work(tmp_path, capsys):
+    (tmp_path / "config.json").write_text(FULL_CONFIG)
+    (tmp_path / "out").mkdir()
+    assert report.main([str(tmp_path), f"out={tmp_path / 'out'}"]) == 2
+    assert f"out={str(tmp_path / 'out')!r} is not allowed: a file to write the report to (it is a folder)" in _one_error_line(capsys)
+    assert os.listdir(tmp_path / "out") == []
+
+
 def test_a_file_that_is_not_a_policy_is_named(tmp_path, capsys):
     import re
 
@@ -253,6 +261,7 @@ def test_a_file_that_is_not_a_policy_is_named(tmp_path, capsys):
     (dict(width=161), "width=161 is not allowed with mp4=true: an even number"),
     (dict(height=5000), "height=5000 is not allowed: at most 4096 pixels"),
     (dict(seconds=3601.0), "seconds=3601.0 is not allowed: a positive number up to 3600"),
+    (dict(out=__file__), "out=.* is not allowed: a folder to write into \\(it is a file\\)"),
     (dict(seconds=600.0, width=1280, height=720, gif=True),
      r"gif=true is not allowed for 12,001 frames of 1280 x 720: a GIF's frames are held in memory \(30.9 GiB"),
 ])

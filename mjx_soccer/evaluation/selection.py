@@ -29,7 +29,6 @@ from __future__ import annotations
 import dataclasses
 import glob
 import itertools
-import json
 import math
 import os
 import time
@@ -198,11 +197,10 @@ def load_pool(run_dir: str):
 
 def select(run_dir: str, cfg: SelectionConfig = SelectionConfig(), log=print) -> dict:
     """Runs the whole selection for a 1v0, 1v1 or 2v2 run directory and writes its report and pick."""
-    from mjx_soccer.config import from_dict
+    from mjx_soccer.config import read_run_config
 
     t0 = time.time()
-    with open(os.path.join(run_dir, "config.json")) as f:
-        train_cfg = from_dict(json.load(f))
+    train_cfg = read_run_config(run_dir)
     stage = train_cfg.stage
     if stage not in NEXT_FORMAT:
         raise ValueError(f"stage={stage!r} runs are not selected from: selection takes 1v0, 1v1 and 2v2 runs")
