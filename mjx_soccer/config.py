@@ -228,6 +228,13 @@ class TrainConfig:
 _FIELDS = {f.name: f for f in dataclasses.fields(TrainConfig)}
 
 
+def parse_int(text: str) -> int:
+    """An integer written in ASCII digits (int() also takes other scripts' digits); ValueError if not."""
+    if not text.isascii():
+        raise ValueError(f"{text!r} is not an integer")
+    return int(text)
+
+
 def parse_number(text: str) -> float:
     """A finite number (0.005, 1e-4) or a fraction (physics_timestep=1/120); ValueError if neither
     (nan and inf included: no option takes them)."""
@@ -262,9 +269,7 @@ def cast_field(cls, name: str, text: str):
         raise ConfigError(f"{name}={text!r} is not allowed: true or false")
     if hint is int:
         try:
-            if not text.isascii():
-                raise ValueError(text)
-            return int(text.replace("_", ""))
+            return parse_int(text.replace("_", ""))
         except ValueError:
             raise ConfigError(f"{name}={text!r} is not allowed: an integer (write 500000, not 5e5)") from None
     if hint is float:
@@ -275,7 +280,7 @@ def cast_field(cls, name: str, text: str):
     if typing.get_origin(hint) is tuple:
         item = typing.get_args(hint)[0]
         try:
-            cast = parse_number if item is float else item
+            cast = {float: parse_number, int: parse_int}.get(item, item)
             return tuple(cast(x) for x in text.strip("()[] ").split(",") if x.strip())
         except ValueError:
             example = "256,256" if item is int else "1e-4,3e-4"
@@ -364,12 +369,12 @@ def from_dict(values: dict) -> TrainConfig:
     return TrainConfig(**{k: tuple(v) if isinstance(v, list) else v for k, v in values.items() if k in _FIELDS})
 
 
-def _json_value_fits(hint, value) -> bool:
+def json_value_fits(hint, value) -> bool:
     """Whether a config.json value has the type of a TrainConfig field's annotation."""
     if isinstance(hint, types.UnionType) or typing.get_origin(hint) is typing.Union:
-        return value is None or _json_value_fits([a for a in typing.get_args(hint) if a is not type(None)][0], value)
+        return value is None or json_value_fits([a for a in typing.get_args(hint) if a is not type(None)][0], value)
     if typing.get_origin(hint) is tuple:
-        return isinstance(value, list) and all(_json_value_fits(typing.get_args(hint)[0], v) for v in value)
+        return isinstance(value, list) and all(json_value_fits(typing.get_args(hint)[0], v) for v in value)
     if hint is float:
         return isinstance(value, (int, float)) and not isinstance(value, bool)
     if hint is int:
@@ -377,20 +382,34 @@ def _json_value_fits(hint, value) -> bool:
     return isinstance(value, hint)
 
 
+def read_json_file(path: str, what: str, check):
+    """check(the JSON value in path), a file mjx_soccer wrote; ConfigError "'path' is not
+    {what}: why" naming the file when it cannot be read, is not JSON or check refuses it (a
+    ValueError, TypeError or KeyError)."""
+    try:
+        with open(path, "rb") as f:
+            return check(json.load(f))
+    except (OSError, ValueError, TypeError, KeyError) as e:  # ConfigError (a ValueError) too
+        why = str(e) if type(e) in (ConfigError, ValueError) else reason(e)  # ours: the message alone
+        raise ConfigError(f"{path!r} is not {what}: {why}") from None
+
+
+def json_object(value) -> dict:
+    """value, if it is a JSON object (read_json_file's check); ValueError otherwise."""
+    if not isinstance(value, dict):
+        raise ValueError("not a JSON object")
+    return value
+
+
 def read_run_config(run_dir: str) -> TrainConfig:
     """run_dir/config.json as a TrainConfig (from_dict); ConfigError naming the file when it is
     not a run's: not JSON, not an object, a value of the wrong type, or settings refused today."""
-    path = os.path.join(run_dir, "config.json")
     hints = typing.get_type_hints(TrainConfig)
-    try:
-        with open(path, "rb") as f:
-            values = json.load(f)
-        if not isinstance(values, dict):
-            raise ValueError("not a JSON object")
-        for k, v in values.items():
-            if k in hints and not _json_value_fits(hints[k], v):
+
+    def check(values):
+        for k, v in json_object(values).items():
+            if k in hints and not json_value_fits(hints[k], v):
                 raise ValueError(f"{k}={v!r} is not of type {getattr(hints[k], '__name__', hints[k])}")
         return from_dict(values)
-    except (OSError, ValueError, TypeError) as e:  # ConfigError (a ValueError) too: its one line
-        why = str(e) if type(e) in (ConfigError, ValueError) else reason(e)  # ours: the message alone
-        raise ConfigError(f"{path!r} is not a run's config.json: {why}") from None
+
+    return read_json_file(os.path.join(run_dir, "config.json"), "a run's config.json", check)

@@ -25,7 +25,8 @@ import sys
 import time
 
 from mjx_soccer.cli import command
-from mjx_soccer.config import STAGES, ConfigError, TrainConfig, _load_yaml, build, parse_overrides, reason, split_pairs
+from mjx_soccer.config import (STAGES, ConfigError, TrainConfig, _load_yaml, build, json_object, parse_overrides,
+                               read_json_file, split_pairs)
 
 ORDER = ("1v0", "1v1", "2v2")
 TRAIN_KEYS = {f.name for f in dataclasses.fields(TrainConfig)}
@@ -92,15 +93,8 @@ def run(tokens: list[str], log=print) -> dict:
     os.makedirs(cur.root, exist_ok=True)
     summary_path = os.path.join(cur.root, "curriculum.json")
     summary = {}
-    if os.path.exists(summary_path):
-        try:
-            with open(summary_path, "rb") as f:
-                summary = json.load(f)
-            if not isinstance(summary, dict):
-                raise ValueError("not a JSON object")
-        except (OSError, ValueError) as e:  # ConfigError: nothing of it is overwritten
-            why = str(e) if type(e) is ValueError else reason(e)
-            raise ConfigError(f"{summary_path!r} is not a curriculum's summary: {why}") from None
+    if os.path.exists(summary_path):  # one that is not ours: ConfigError, and nothing of it is overwritten
+        summary = read_json_file(summary_path, "a curriculum's summary", json_object)
     for s, cfg in cfgs.items():
         t0 = time.time()
         log(f"== stage {s} -> {cfg.resolved_run_dir}" + (f" (opponent {cfg.opponent})" if cfg.opponent else ""))

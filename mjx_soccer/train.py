@@ -21,7 +21,16 @@ import sys
 import time
 
 from mjx_soccer.cli import command
-from mjx_soccer.config import ConfigError, TrainConfig, parse_overrides, read_run_config, reason, to_dict
+from mjx_soccer.config import (ConfigError, TrainConfig, json_value_fits, parse_overrides, read_json_file,
+                               read_run_config, to_dict)
+
+
+def _layout_devices(layout) -> int:
+    """A layout.json's device count (read_json_file's check)."""
+    devices = layout["devices"]
+    if not json_value_fits(int, devices) or devices < 1:
+        raise ValueError(f"devices={devices!r} is not a positive integer")
+    return devices
 
 
 def load_opponents(cfg: TrainConfig):
@@ -84,14 +93,7 @@ def run(cfg: TrainConfig, *, max_chunks: int | None = None, log=print) -> dict:
         checkpoint.write_json(config_path, to_dict(cfg))
     layout_path = os.path.join(run_dir, "layout.json")  # the checkpoint's shapes depend on the device count
     if os.path.exists(layout_path):
-        try:
-            with open(layout_path, "rb") as f:
-                saved = json.load(f)["devices"]
-            if not isinstance(saved, int) or isinstance(saved, bool) or saved < 1:
-                raise ValueError(f"devices={saved!r} is not a positive integer")
-        except (OSError, ValueError, TypeError, KeyError) as e:
-            why = str(e) if type(e) is ValueError else reason(e)
-            raise ConfigError(f"{layout_path!r} is not a run's layout.json ({{\"devices\": N}}): {why}") from None
+        saved = read_json_file(layout_path, 'a run\'s layout.json ({"devices": N})', _layout_devices)
         if saved != trainer.num_devices:
             raise ConfigError(f"run_dir={run_dir!r} was trained on {saved} devices, this machine gives "
                               f"{trainer.num_devices}: resume with devices={saved}")
