@@ -43,6 +43,13 @@ def require_folder(options, name: str = "out") -> None:
                           f"({'it is a file' if path.strip() else 'not empty'})")
 
 
+def require_seed(options, name: str = "seed") -> None:
+    """ConfigError unless options' field `name` is a seed jax.random.PRNGKey takes: [0, 2**31)."""
+    value = getattr(options, name)
+    if not 0 <= value < 2**31:
+        raise ConfigError(f"{name}={value!r} is not allowed: an integer in [0, 2**31)")
+
+
 def require_positive(options, names, minimum: int = 1) -> None:
     """ConfigError naming the first of options' fields `names` below minimum (1: a positive
     integer, 0: a non-negative one)."""
@@ -162,8 +169,7 @@ class TrainConfig:
                                 "iters_per_chunk", "eval_episodes", "eval_every", "checkpoint_every",
                                 "snapshot_every", "keep_checkpoints", "n_step", "ls_iterations"))
         require_positive(self, ("updates_per_iter", "random_steps", "learning_starts", "devices"), minimum=0)
-        if not 0 <= self.seed < 2**31:
-            bad("seed", "an integer in [0, 2**31)")
+        require_seed(self)
         if self.lr_per_seed and len(self.lr_per_seed) != self.num_seeds:
             bad("lr_per_seed", f"one learning rate per seed: {self.num_seeds} (num_seeds)")
         if not all(math.isfinite(v) and v >= 0 for v in self.lr_per_seed):

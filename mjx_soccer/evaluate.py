@@ -27,7 +27,7 @@ import sys
 import time
 
 from mjx_soccer.cli import command, options, split
-from mjx_soccer.config import ConfigError, require_folder, require_positive
+from mjx_soccer.config import ConfigError, require_folder, require_positive, require_seed
 
 
 @dataclasses.dataclass(frozen=True, kw_only=True)
@@ -54,6 +54,7 @@ class EvaluateConfig:
         if self.teams not in ("given", "all"):
             raise ConfigError(f"teams={self.teams!r} is not allowed: given or all")
         require_positive(self, ("episodes", "slots"))
+        require_seed(self)
         require_folder(self)
 
 

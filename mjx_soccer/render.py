@@ -44,7 +44,7 @@ except (ImportError, AttributeError, OSError, RuntimeError) as _exc:
     raise ImportError(gl_unavailable(_exc)) from _exc
 
 from mjx_soccer.cli import command, options, split  # noqa: E402
-from mjx_soccer.config import ConfigError, require_folder, require_positive  # noqa: E402
+from mjx_soccer.config import ConfigError, require_folder, require_positive, require_seed  # noqa: E402
 
 MAX_SIDE = 4096  # pixels a side of a frame (the painter's offscreen buffer grows to the size asked)
 MAX_SECONDS = 3600.0
@@ -79,6 +79,7 @@ class RenderConfig:
         if self.camera not in ("top", "track"):
             raise ConfigError(f"camera={self.camera!r} is not allowed: top or track")
         require_positive(self, ("matches", "width", "height"))
+        require_seed(self)
         require_folder(self)
         if not (self.mp4 or self.gif):
             raise ConfigError("mp4=false is allowed only with gif=true: a render writes MP4, GIF or both")

@@ -24,9 +24,9 @@ def main(argv: list[str] | None = None) -> int:
         if len(positional) != 1:
             raise ConfigError(f"arguments {positional!r} are not allowed: one RUN_DIR, then key=value options")
         run_dir = positional[0]
+        cfg = options(SelectionConfig, tokens)
         if not os.path.isfile(os.path.join(run_dir, "config.json")):
             raise ConfigError(f"run directory {run_dir!r} is not allowed: it holds no config.json of a training run")
-        cfg = options(SelectionConfig, tokens)
         try:
             report = select(run_dir, cfg)
         except (FileNotFoundError, ValueError) as e:

@@ -1,4 +1,5 @@
-"""Test set-up: CPU JAX with two host devices and LLVM at level 0, a persistent compile cache, shared compiled envs."""
+"""Test set-up: CPU JAX with two host devices and LLVM at level 0, a persistent compile cache for the
+commands the tests start, shared compiled envs."""
 
 import os
 
@@ -21,6 +22,10 @@ import pytest  # noqa: E402
 
 jax.config.update("jax_compilation_cache_dir", CACHE)
 jax.config.update("jax_persistent_cache_min_compile_time_secs", 2.0)
+# ...but not in this process, which compiles hundreds of programs: jaxlib 0.10.2 crashed (SIGSEGV)
+# twice in CI loading a cached CPU executable here after about 200 tests, never in a fresh
+# process (RESULTS.md, twentieth and twenty-first sessions). The commands the tests start keep it.
+jax.config.update("jax_enable_compilation_cache", False)
 
 
 class CompiledEnv:

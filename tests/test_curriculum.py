@@ -187,6 +187,8 @@ def test_evaluate_writes_payoffs_ratings_and_metrics(curriculum_run, tmp_path):
     (evaluate.main, ["shipped:1v1", "shipped:1v1", "out=" + __file__],
      f"out={__file__!r} is not allowed: a folder to write into (it is a file)"),
     (evaluate.main, ["shipped:1v1", "shipped:1v1", "out="], "out='' is not allowed: a folder to write into (not empty)"),
+    (evaluate.main, ["shipped:1v1", "shipped:1v1", "seed=2147483648"], "seed=2147483648 is not allowed: an integer in [0, 2**31)"),
+    (select.main, ["/no/such/run", "seed=-1"], "seed=-1 is not allowed: an integer in [0, 2**31)"),
 ])
 def test_bad_input_exits_2_with_one_line(main, args, needle, capsys):
     assert main(args) == 2

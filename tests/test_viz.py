@@ -2,6 +2,7 @@
 
 import json
 import os
+import re
 import subprocess
 import sys
 
@@ -238,8 +239,6 @@ def test_report_refuses_a_folder_as_its_file_before_the_work(tmp_path, capsys):
 
 
 def test_a_file_that_is_not_a_policy_is_named(tmp_path, capsys):
-    import re
-
     from flax import serialization
 
     from mjx_soccer import evaluate
@@ -262,6 +261,7 @@ def test_a_file_that_is_not_a_policy_is_named(tmp_path, capsys):
     (dict(height=5000), "height=5000 is not allowed: at most 4096 pixels"),
     (dict(seconds=3601.0), "seconds=3601.0 is not allowed: a positive number up to 3600"),
     (dict(out=__file__), "out=.* is not allowed: a folder to write into \\(it is a file\\)"),
+    (dict(seed=2**32), re.escape("seed=4294967296 is not allowed: an integer in [0, 2**31)")),
     (dict(seconds=600.0, width=1280, height=720, gif=True),
      r"gif=true is not allowed for 12,001 frames of 1280 x 720: a GIF's frames are held in memory \(30.9 GiB"),
 ])

@@ -38,7 +38,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from mjx_soccer.agents.policy import SELECTED_FILE, load_agents, save_agents
-from mjx_soccer.config import require_positive
+from mjx_soccer.config import require_positive, require_seed
 from mjx_soccer.evaluation.match import Matches
 from mjx_soccer.evaluation.nash import nash_averaging
 
@@ -62,6 +62,7 @@ class SelectionConfig:
 
     def __post_init__(self):
         require_positive(self, ("task_episodes", "payoff_episodes", "max_finalists", "slots"))
+        require_seed(self)
         if not 0 < self.top_fraction <= 1:
             raise ValueError(f"top_fraction={self.top_fraction!r} is not allowed: in (0, 1]")
 
