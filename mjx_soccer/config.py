@@ -174,6 +174,8 @@ class TrainConfig:
             bad("lr_per_seed", f"one learning rate per seed: {self.num_seeds} (num_seeds)")
         if not all(math.isfinite(v) and v >= 0 for v in self.lr_per_seed):
             bad("lr_per_seed", "non-negative numbers")
+        if self.buffer_size >= 2**31:  # the ring's write position and sampled slots are int32
+            bad("buffer_size", "below 2**31 transitions per player")
         if self.batch_size > self.buffer_size:
             bad("batch_size", f"at most buffer_size={self.buffer_size}")
         if self.num_envs > self.buffer_size:

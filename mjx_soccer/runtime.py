@@ -46,3 +46,17 @@ def configure_compile_cache() -> str | None:
         return None
     jax.config.update("jax_compilation_cache_dir", path)
     return path
+
+
+def device_memory_bytes(device) -> int | None:
+    """The memory a device can allocate: an accelerator's limit (its memory_stats), a CPU device's
+    host RAM (shared by all CPU devices); None where unknown."""
+    stats = device.memory_stats()
+    if stats and stats.get("bytes_limit"):
+        return int(stats["bytes_limit"])
+    if device.platform == "cpu":
+        try:
+            return os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+        except (ValueError, OSError):
+            return None
+    return None

@@ -53,6 +53,26 @@ def load_opponents(cfg: TrainConfig):
         raise ConfigError(f"opponent={str(e).splitlines()[0]}") from None
 
 
+def check_memory(cfg: TrainConfig, trainer) -> None:
+    """ConfigError, before anything is compiled or written, if the run's state alone (matches,
+    learners, replay buffers) does not fit the device's memory. The compiled chunk needs more
+    besides, so a state that fits may still run out; this catches sizes off by far."""
+    from mjx_soccer.runtime import device_memory_bytes
+
+    dev = trainer.mesh.devices.flat[0]
+    limit = device_memory_bytes(dev)
+    state, buffers = trainer.state_bytes()
+    shares = trainer.mesh.size if dev.platform == "cpu" else 1  # CPU devices share the host's RAM
+    if limit is None or state * shares <= limit:
+        return
+    name = "buffer_size" if 2 * buffers >= state else "num_envs"  # the larger part of the state
+    gib = lambda n: f"{n / 2**30:,.1f} GiB"  # noqa: E731
+    where = "the host's RAM" if dev.platform == "cpu" else f"the {dev.device_kind}'s memory"
+    raise ConfigError(f"{name}={getattr(cfg, name)} is not allowed with these sizes on this machine: the run's "
+                      f"state needs {gib(state * shares)} (replay buffers {gib(buffers * shares)}), more than "
+                      f"{where} ({gib(limit)}); a smaller buffer_size, num_envs or num_seeds")
+
+
 def _bar(frac: float, width: int = 24) -> str:
     n = int(round(frac * width))
     return "#" * n + "." * (width - n)
@@ -87,6 +107,7 @@ def run(cfg: TrainConfig, *, max_chunks: int | None = None, log=print) -> dict:
         trainer = Trainer(cfg, opponent_net)
     except ValueError as e:  # devices that do not divide the sizes: refused before anything is written
         raise ConfigError(str(e)) from None
+    check_memory(cfg, trainer)
     primary = is_primary()  # in a multi-host run only process 0 writes the run's files (orbax's checkpoints: all)
     os.makedirs(run_dir, exist_ok=True)
     if primary:

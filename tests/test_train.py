@@ -103,6 +103,7 @@ def _tensorboard_scalars(logdir: str) -> dict[str, list[tuple[int, float]]]:
     (["seed=" + "9" * 23], "seed=" + "9" * 23 + " is not allowed: an integer in [0, 2**31)"),
     (["num_envs=\u0661\u0660\u0660"], "num_envs='\u0661\u0660\u0660' is not allowed: an integer"),  # Arabic-Indic 100
     (["lr_per_seed=1e-4,nan"], "lr_per_seed='1e-4,nan' is not allowed: comma-separated floats"),
+    (["buffer_size=2147483648"], "buffer_size=2147483648 is not allowed: below 2**31 transitions per player"),
 ])
 def test_bad_overrides_exit_2_with_one_line(args, needle, capsys):
     assert train.main(args) == 2
@@ -118,11 +119,16 @@ def test_distributed_without_a_cluster_is_one_line():
 
 
 def test_a_refused_run_writes_nothing(tmp_path, capsys):
-    """Settings refused once the trainer is built (devices that are not there) leave no run behind
-    that a corrected command would then refuse to resume; a broken config.json is named."""
+    """Settings refused once the trainer is built (devices that are not there, a state larger than
+    the machine's memory: 316 GiB of buffers) leave no run behind that a corrected command would
+    then refuse to resume; a broken config.json is named."""
     run_dir = tmp_path / "run"
     assert train.main(["preset=smoke", "devices=64", f"run_dir={run_dir}"]) == 2
     assert "devices=64 is not allowed" in capsys.readouterr().err and not run_dir.exists()
+    assert train.main(["preset=smoke", "buffer_size=2147483646", f"run_dir={run_dir}"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("error: buffer_size=2147483646 is not allowed with these sizes on this machine: the run's "
+                          "state needs 316.") and "\n" not in err and not run_dir.exists()
     run_dir.mkdir()
     config_path, layout_path = run_dir / "config.json", run_dir / "layout.json"
     for text, needle in (("{not json", "JSONDecodeError"), ("[1, 2]", "not a JSON object"),
@@ -242,6 +248,13 @@ def test_scan_matches_a_python_loop_of_iterations():
     for x, y in zip(jax.tree.leaves(a.learners), jax.tree.leaves(b.learners)):
         np.testing.assert_allclose(np.asarray(x), np.asarray(y), rtol=1e-5, atol=1e-6)
     np.testing.assert_array_equal(np.asarray(a.buffers.size), np.asarray(b.buffers.size))
+    # state_bytes, which train.check_memory compares with the device's memory before a run, counts
+    # what a device holds of the real runner (its matches and buffers are split over the 2 devices)
+    first = trainer.mesh.devices.flat[0]
+    held = lambda tree: sum(s.data.nbytes for x in jax.tree.leaves(tree) for s in x.addressable_shards  # noqa: E731
+                            if s.device == first)
+    assert trainer.num_devices == 2 and trainer.state_bytes() == (held(a), held(a.buffers))
+    assert held(a.buffers) < sum(x.nbytes for x in jax.tree.leaves(a.buffers))
 
 
 def test_a_checkpoint_written_in_the_background_holds_the_state_it_was_given(tmp_path):

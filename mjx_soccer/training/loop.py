@@ -165,6 +165,12 @@ class Trainer:
         return jax.tree.map(lambda x, sh: jax.ShapeDtypeStruct(x.shape, x.dtype, sharding=sh),
                             shapes, self.shardings(shapes))
 
+    def state_bytes(self) -> tuple[int, int]:
+        """(bytes of the runner on each device, of which replay buffers), from runner_like."""
+        def per_device(tree):
+            return sum(math.prod(x.sharding.shard_shape(x.shape)) * x.dtype.itemsize for x in jax.tree.leaves(tree))
+        return per_device(self.runner_like), per_device(self.runner_like.buffers)
+
     def _build(self, key: jax.Array) -> Runner:
         cfg, D = self.cfg, self.num_devices
         seeds = jax.vmap(lambda s: jax.random.fold_in(key, s))(jnp.arange(cfg.num_seeds))
