@@ -57,9 +57,11 @@ def check_memory(cfg: TrainConfig, trainer) -> None:
     """ConfigError, before anything is compiled or written, if the run's state alone (matches,
     learners, replay buffers) does not fit the device's memory. The compiled chunk needs more
     besides, so a state that fits may still run out; this catches sizes off by far."""
+    import jax
+
     from mjx_soccer.runtime import device_memory_bytes
 
-    dev = trainer.mesh.devices.flat[0]
+    dev = next(d for d in trainer.mesh.devices.flat if d.process_index == jax.process_index())  # one of ours
     limit = device_memory_bytes(dev)
     state, buffers = trainer.state_bytes()
     shares = trainer.mesh.size if dev.platform == "cpu" else 1  # CPU devices share the host's RAM
