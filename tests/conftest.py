@@ -1,5 +1,5 @@
-"""Test set-up: CPU JAX with two host devices and LLVM at level 0, a persistent compile cache for the
-commands the tests start, shared compiled envs."""
+"""Test set-up: CPU JAX with two host devices and LLVM at level 0, a persistent compile cache,
+shared compiled envs, compiled programs freed before the process runs out of memory mappings."""
 
 import os
 
@@ -22,10 +22,35 @@ import pytest  # noqa: E402
 
 jax.config.update("jax_compilation_cache_dir", CACHE)
 jax.config.update("jax_persistent_cache_min_compile_time_secs", 2.0)
-# ...but not in this process, which compiles hundreds of programs: jaxlib 0.10.2 crashed (SIGSEGV)
-# twice in CI loading a cached CPU executable here after about 200 tests, never in a fresh
-# process (RESULTS.md, twentieth and twenty-first sessions). The commands the tests start keep it.
-jax.config.update("jax_enable_compilation_cache", False)
+
+
+def _mapped_regions() -> int:
+    with open("/proc/self/maps", "rb") as f:
+        return sum(1 for _ in f)
+
+
+try:  # Linux caps a process's memory mappings (vm.max_map_count, 65,530 by default)
+    with open("/proc/sys/vm/max_map_count") as _f:
+        MAP_BUDGET = int(_f.read()) // 2
+    _mapped_regions()
+except (OSError, ValueError):
+    MAP_BUDGET = None
+
+
+@pytest.fixture(autouse=True)
+def _release_compiled_programs():
+    """Frees the compiled programs (jax.clear_caches) after a test that leaves the process holding
+    over half of the memory mappings Linux allows. Each CPU program XLA loads keeps its code in
+    mappings of its own, about 1,500 for an MJX env program at LLVM level 0, and the session's
+    hundreds of programs ran out: CI crashed in XLA's compile-and-load (SIGSEGV, SIGABRT) in the
+    smoke run's fixture after some 200 tests (RESULTS.md, twentieth to twenty-second sessions).
+    Jitted functions compile again when a later test calls them."""
+    yield
+    if MAP_BUDGET and _mapped_regions() > MAP_BUDGET:
+        import gc
+
+        jax.clear_caches()
+        gc.collect()
 
 
 class CompiledEnv:
