@@ -41,9 +41,9 @@ except (OSError, ValueError):
 def _release_compiled_programs():
     """Frees the compiled programs (jax.clear_caches) after a test that leaves the process holding
     over half of the memory mappings Linux allows. Each CPU program XLA loads keeps its code in
-    mappings of its own, about 1,500 for an MJX env program at LLVM level 0, and the session's
-    hundreds of programs ran out: CI crashed in XLA's compile-and-load (SIGSEGV, SIGABRT) in the
-    smoke run's fixture after some 200 tests (RESULTS.md, twentieth to twenty-second sessions).
+    mappings of its own, about 1,500 for an MJX env program at LLVM level 0, and running out is
+    the likely cause of CI's crashes in XLA's compile-and-load (SIGSEGV, SIGABRT) in the smoke
+    run's fixture after some 200 tests (RESULTS.md, twentieth to twenty-second sessions).
     Jitted functions compile again when a later test calls them."""
     yield
     if MAP_BUDGET and _mapped_regions() > MAP_BUDGET:
