@@ -129,6 +129,11 @@ def test_selection_on_a_synthetic_population_matches_a_hand_calculation():
     a = np.array([[0, 1, -0.5, -1], [-1, 0, -0.5, 1], [0.5, 0.5, 0, 0.5], [1, -1, -0.5, 0]])
     chosen = selection.pick(a)
     assert chosen["index"] == 2 and chosen["mixture"][2] == pytest.approx(1.0)
+    # A weighted rock-paper-scissors: every agent is rated 0 (up to the solver's residuals, which
+    # here put agent 0 ahead by 1.4e-9), so the most mass wins: p = (c, b, a) / (a + b + c).
+    a, b, c = 1.0, 0.3, 0.05
+    chosen = selection.pick(np.array([[0, a, -b], [-a, 0, c], [b, -c, 0]]))
+    assert chosen["mixture"] == pytest.approx([c / 1.35, b / 1.35, a / 1.35]) and chosen["index"] == 2
     # A 1v1 pool keeps its top 5 %: of 40 agents with rates 0.00 ... 0.975, the best two.
     rates = np.arange(40) / 40
     s = selection.shortlist("1v1", rates, np.full(40, 10.0), np.ones(40), np.zeros(40, int), cfg)

@@ -114,10 +114,17 @@ def candidates(stage: str, finalists: list[int]) -> list[tuple[int, ...]]:
     return [(i,) for i in finalists]
 
 
+TIE = 1e-6
+"""Ratings within TIE x the payoff's scale (at least 1) of the highest count as tied: the support
+of the equilibrium is rated 0 only up to the solver's residuals, up to about 1e-8 on random 8 x 8
+games, far below what 1,000 episodes a pairing resolve."""
+
+
 def pick(payoff: np.ndarray) -> dict:
     """Nash averaging of the candidates' payoff: the highest rating wins (ties: more mass, lower index)."""
     ratings, mixture = nash_averaging(payoff)
-    best = max(range(len(ratings)), key=lambda i: (round(float(ratings[i]), 9), float(mixture[i]), -i))
+    tied = ratings >= ratings.max() - TIE * max(1.0, float(np.max(np.abs(payoff))))
+    best = max(np.flatnonzero(tied).tolist(), key=lambda i: (float(mixture[i]), -i))
     return {"index": best, "ratings": ratings.tolist(), "mixture": mixture.tolist()}
 
 
