@@ -201,6 +201,16 @@ $TR stage=2v2 opponent=shipped:1v1 control_timestep=0.1 updates_per_iter=32 tota
 [ "${SELECT:-1}" = 1 ] && select_run 2v2
 }
 
+authors() {  # issues 4, 6: features=authors (2026-12-18: the authors' wrapper's distances over the field's
+  # diagonal, kickable within 1.05-1.35 m instead of 1.5-1.8 m, its sigmoid feature and angles) through
+  # 1v0 -> select -> 1v1 -> select, shaped as repro's v1 runs (1v0: 2 seeds, 3M steps: 65.8-99.8 %
+  # a seed; 1v1: 9M steps against shipped:1v0: 75 %); predicted: 1v1 closer to the paper's 82.5 %
+step "curriculum 1v0 -> 1v1 with features=authors under /tmp/authors (1v0: 2 seeds, 3M steps; 1v1: 4,096 x 8,192 x 64, 9M steps)"
+python3 -m mjx_soccer.curriculum root=/tmp/authors stages=1v0,1v1 features=authors eval_every=1000000 $SEL \
+  1v0.num_seeds=2 1v0.total_steps=3000000 1v0.snapshot_every=40000 1v1.num_envs=4096 1v1.batch_size=8192 \
+  1v1.updates_per_iter=64 1v1.total_steps=9000000 1v1.snapshot_every=80000 2>&1 | quiet >> "$J/curriculum.log"
+}
+
 select_run() {  # $1: a run under /tmp/cur; its selection (plans select1v1, select2v2 after SELECT=0 runs)
 step "selection of /tmp/cur/$1"
 python3 -m mjx_soccer.select /tmp/cur/$1 $SEL 2>&1 | quiet >> "$J/curriculum.log"
@@ -443,6 +453,7 @@ case "$PLAN" in
   bestarena) bestarena ;;
   payoffnext) payoffnext ;;
   payoffslots) payoffslots ;;
+  authors) authors ;;
   select1v1) select_run 1v1 ;;
   select2v2) select_run 2v2 ;;
   learn) profile; learn256; payoff /tmp/cur/r256/snapshots; learn64; profile_more ;;

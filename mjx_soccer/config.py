@@ -129,6 +129,9 @@ class TrainConfig:
     block_mass: bool = EnvConfig.block_mass
     """The arena's mass matrix factored and solved tree by tree (EnvConfig's option of the same
     name; the same physics to float noise; runs before 2026-12-17 resume only with block_mass=false)."""
+    features: str = EnvConfig.features
+    """What the observation and the dense reward measure (EnvConfig's option): 'v1', as the shipped
+    agents were trained, or 'authors', as the authors' wrapper. The opponent must share it."""
     reward: str = "dense"
     time_limit: float | None = None
     eval_control_timestep: float = 0.05
@@ -210,7 +213,7 @@ class TrainConfig:
         values = dict(home=home, away=away, control_timestep=self.control_timestep,
                       physics_timestep=self.physics_timestep, ls_iterations=self.ls_iterations, reward=self.reward,
                       time_limit=self.time_limit, unroll_solver=self.unroll_solver,
-                      block_mass=self.block_mass)
+                      block_mass=self.block_mass, features=self.features)
         return EnvConfig(**(values | changes))
 
     def td3_config(self) -> TD3Config:

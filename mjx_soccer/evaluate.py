@@ -65,17 +65,22 @@ def population(sources: list[str], cfg: EvaluateConfig):
 
     from mjx_soccer.agents.policy import load_spec
 
-    parts, names, groups, net = [], [], [], None
+    from mjx_soccer.agents.policy import features_of
+
+    parts, names, groups, net, features = [], [], [], None, None
     for spec in sources:
         try:
-            params, n, _, agent_names = load_spec(spec)
+            params, n, meta, agent_names = load_spec(spec)
         except (OSError, ValueError, KeyError) as e:
             raise ConfigError(f"source {str(e).splitlines()[0]}") from None
         path = spec.partition("@")[0]
         if net is not None and n != net:
             raise ConfigError(f"source {spec!r} is not allowed: its network ({n}) differs from the first source's "
                               f"({net}); evaluate one architecture at a time")
-        net = n
+        if features is not None and features_of(meta) != features:
+            raise ConfigError(f"source {spec!r} is not allowed: it was trained with features={features_of(meta)!r}, "
+                              f"the first source with features={features!r}; evaluate one observation at a time")
+        net, features = n, features_of(meta)
         label = os.path.basename(os.path.normpath(path)) or path
         start = len(names)
         names += [f"{label}:{a}" if len(agent_names) > 1 else label for a in agent_names]
@@ -96,7 +101,7 @@ def population(sources: list[str], cfg: EvaluateConfig):
             teams.append((g[0], g[-1]))
     team_names = ["+".join(names[i] for i in t) if len(set(t)) > 1 or len(t) == 1 else f"{names[t[0]]}x2"
                   for t in teams]
-    return params, net, names, teams, team_names
+    return params, net, names, teams, team_names, features
 
 
 def competitor_metrics(teams, pairings: dict) -> list[dict]:
@@ -128,10 +133,11 @@ def evaluate(sources: list[str], cfg: EvaluateConfig, log=print) -> dict:
     from mjx_soccer.evaluation.selection import payoff_matrix
 
     t0 = time.time()
-    params, net, names, teams, team_names = population(sources, cfg)
+    params, net, names, teams, team_names, features = population(sources, cfg)
     size = int(cfg.format[0])
     try:
-        env_cfg = EnvConfig(home=size, away=size, control_timestep=cfg.control_timestep, time_limit=cfg.time_limit)
+        env_cfg = EnvConfig(home=size, away=size, control_timestep=cfg.control_timestep, time_limit=cfg.time_limit,
+                            features=features)
         matches = Matches(env_cfg, net, net, slots=cfg.slots)
         from mjx_soccer.agents.policy import view_indices
         view_indices(net, 0, size, size - 1)

@@ -65,7 +65,8 @@ def dm_control_env(home: int, away: int, control_timestep: float, time_limit: fl
     return composer.Environment(task=task, time_limit=time_limit, random_state=0)
 
 
-def run_dm_control(env, setup: Setup, actions: Callable[[int], np.ndarray], steps: int) -> Trace:
+def place_dm_control(env, setup: Setup):
+    """Resets a dm_control_env and places its walkers and ball as in setup; returns its physics."""
     env.reset()
     physics, task = env.physics, env.task
     for player, (x, y, heading) in zip(task.players, setup.walkers):
@@ -86,6 +87,41 @@ def run_dm_control(env, setup: Setup, actions: Callable[[int], np.ndarray], step
     task.ball.set_velocity(physics, velocity=np.array(setup.ball_vel) - np.cross(angvel, offset),
                            angular_velocity=angvel)
     physics.forward()
+    return physics
+
+
+def authors_features(env, physics) -> list[dict[int, tuple[float, float]]]:
+    """The authors' wrapper (dm_soccer2gym's DmGoalWrapper.getObservation) computed from
+    dm_control's own observables of a placed dm_control_env, for the features that
+    EnvConfig.features='authors' changes: per player, {observation index: (value, value)} for the
+    polar positions (distance over the field's diagonal, angle / 2pi) and (the sigmoid feature, 0).
+    The reference of tests/test_parity.py; each player's first opponent only."""
+    def ob(walker, name):
+        return np.asarray(walker.observables.as_dict(fully_qualified=False)[name]
+                          .observation_callable(physics)(), np.float64).reshape(-1)
+
+    first = env.task.players[0].walker
+    max_dist = np.linalg.norm(ob(first, "field_front_left")[:2] - ob(first, "field_back_right")[:2])
+
+    def polar(v):
+        return float(np.linalg.norm(v) / max_dist), float(np.mod(np.arctan2(v[1], v[0]), 2 * np.pi) / (2 * np.pi))
+
+    out = []
+    for p in env.task.players:
+        w = p.walker
+        ball = -ob(w, "ball_ego_position")[:2]  # the authors negate dm_control's ego positions
+        op_goal, tm_goal = -ob(w, "opponent_goal_mid")[:2], -ob(w, "team_goal_mid")[:2]
+        f = {0: polar(ball), 6: polar(op_goal), 8: polar(tm_goal), 12: polar(-ball + op_goal),
+             14: polar(-ball + tm_goal), 16: (float(1 / (1 + np.exp(-ob(w, "stats_vel_ball_to_goal")[0]))), 0.0)}
+        if len(env.task.players) > 1:
+            opp = -ob(w, "opponent_0_ego_position")[:2]
+            f |= {18: polar(opp), 22: polar(-opp + ball)}
+        out.append(f)
+    return out
+
+
+def run_dm_control(env, setup: Setup, actions: Callable[[int], np.ndarray], steps: int) -> Trace:
+    physics, task = place_dm_control(env, setup), env.task
     rec = {k: [] for k in ("wp", "wv", "yr", "bp", "bv", "goal", "done")}
     for t in range(steps):
         ts = env.step([np.append(a, 0.0) for a in actions(t)])

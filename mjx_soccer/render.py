@@ -295,18 +295,24 @@ def write_gif(frames, path: str, fps: float) -> None:
 def render(home_spec: str, away_spec: str | None, cfg: RenderConfig, log=print) -> dict:
     import jax
 
-    from mjx_soccer.agents.policy import load_playing_team
+    from mjx_soccer.agents.policy import check_features, load_playing_team, spec_features
     from mjx_soccer.env import SoccerEnv
     from mjx_soccer.env.config import EnvConfig
 
     h, a = int(cfg.format[0]), int(cfg.format[2])
     try:
-        env = SoccerEnv(EnvConfig(home=h, away=a, control_timestep=cfg.control_timestep, time_limit=cfg.time_limit))
+        features = spec_features(home_spec)  # the home team's observation; the away team must share it
+    except (OSError, ValueError, KeyError) as e:
+        raise ConfigError(f"HOME {str(e).splitlines()[0]}") from None
+    try:
+        env = SoccerEnv(EnvConfig(home=h, away=a, control_timestep=cfg.control_timestep, time_limit=cfg.time_limit,
+                                  features=features))
     except ValueError as e:
         raise ConfigError(str(e).splitlines()[0]) from None
 
     def team(spec, size, n_opponents, side):
         try:
+            check_features(spec, features)
             return load_playing_team(spec, size, n_opponents)
         except (OSError, ValueError, KeyError) as e:
             raise ConfigError(f"{side} {str(e).splitlines()[0]}") from None

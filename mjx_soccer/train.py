@@ -46,8 +46,9 @@ def load_opponents(cfg: TrainConfig):
         prev = {1: "1v0", 2: "1v1"}[away]
         raise ConfigError(f"stage={cfg.stage} needs opponent=PATH: a {prev} run directory with a selection "
                           f"(python -m mjx_soccer.select RUN_DIR), a {prev} policy file or shipped:{prev}")
-    from mjx_soccer.agents.policy import load_playing_team
+    from mjx_soccer.agents.policy import check_features, load_playing_team
     try:
+        check_features(cfg.opponent, cfg.features)
         return load_playing_team(cfg.opponent, away, home)
     except (OSError, ValueError, KeyError) as e:
         raise ConfigError(f"opponent={str(e).splitlines()[0]}") from None
@@ -218,7 +219,8 @@ def _meta(cfg: TrainConfig, trainer, env_steps: int, opponent_names: list[str]) 
     from mjx_soccer.agents.policy import RUN_AXES, net_meta
     return {"stage": cfg.stage, "env_steps": env_steps, "num_seeds": cfg.num_seeds, "seed": cfg.seed,
             "num_learners": trainer.num_learners, "axes": list(RUN_AXES), **net_meta(trainer.net),
-            "control_timestep": cfg.control_timestep, "opponent": cfg.opponent, "opponent_names": opponent_names}
+            "control_timestep": cfg.control_timestep, "features": cfg.features, "opponent": cfg.opponent,
+            "opponent_names": opponent_names}
 
 
 def scalars(row: dict) -> dict[str, float]:

@@ -201,6 +201,19 @@ def test_bad_input_exits_2_with_one_line(main, args, needle, capsys):
     assert needle in err and "\n" not in err and "Traceback" not in err
 
 
+def test_evaluate_refuses_sources_trained_on_two_observations(tmp_path, capsys):
+    from mjx_soccer.agents import policy
+
+    params, net, meta, names = policy.load_spec("shipped:1v0")
+    other = str(tmp_path / "authors.msgpack")
+    policy.save_agents(other, params, net, names, {**meta, "features": "authors"})
+    assert policy.spec_features(other) == "authors" and policy.spec_features("shipped:1v0") == "v1"
+    assert evaluate.main(["shipped:1v0", other, "format=1v1"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert (f"source {other!r} is not allowed: it was trained with features='authors', the first source with "
+            f"features='v1'") in err and "\n" not in err and "Traceback" not in err
+
+
 def test_shipped_agents_are_the_default_opponents():
     """configs/1v1.yaml and 2v2.yaml default to the agents that ship with the package, and those
     load into their stage's opponent positions."""

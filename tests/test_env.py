@@ -245,6 +245,23 @@ def test_first_kickable_step_earns_beta_once(compiled):
     assert float(s3.reward[0]) < 1.0  # the kickable-before branch, not beta again
 
 
+def test_authors_features_measure_the_field_and_flag_kickable_a_step_late(compiled):
+    """features='authors': distances over the field's diagonal (0.03 x 45.1 m = 1.35 m kickable
+    on this pitch, 1.8 m under v1), nothing kickable at kick-off, and the observed flag one step
+    behind the reward's (the authors' wrapper observes before it rewards)."""
+    c = compiled(1, 0, features="authors")
+    field_diag = 2 * math.hypot(*FIELD)
+    s = placed(c, Setup(((0.0, 0.0, 0.0),), (1.2, 0.0, 0.35)))
+    assert not bool(s.kickable_ever[0]) and float(s.obs[0, 17]) == 0.0  # within reach at kick-off
+    np.testing.assert_allclose(float(s.obs[0, 0]), 1.2 / field_diag, atol=1e-5)
+    s2 = c.step(s, still(c))
+    np.testing.assert_allclose(float(s2.reward[0]), c.env.cfg.beta - 0.1, atol=1e-6)
+    assert bool(s2.kickable_ever[0]) and float(s2.obs[0, 17]) == 0.0
+    assert float(c.step(s2, still(c)).obs[0, 17]) == 1.0
+    far = c.step(placed(c, Setup(((0.0, 0.0, 0.0),), (1.5, 0.0, 0.35))), still(c))  # v1 would pay beta
+    assert not bool(far.kickable_ever[0]) and abs(float(far.reward[0]) + 0.1) < 1e-3
+
+
 def test_throw_in_moves_the_ball_inwards(compiled):
     c = compiled(1, 1)
     start = np.array([3.0, -(FIELD[1] + 1.5)])

@@ -30,3 +30,29 @@ def test_pyramidal_cone_is_caught():
     runners = {"mjx": {(1, 0): parity.MjxRunner(1, 0, cone="pyramidal")}}
     rows = parity.compare(runners, control_timestep=0.05, only={"ball rolling"})
     assert not all(parity.within(r["quantity"], r["mjx"], r["dm_control"]) for r in rows)
+
+
+def test_authors_features_match_the_authors_wrapper_on_dm_control():
+    """features='authors' against the authors' wrapper's formulas applied to dm_control's own
+    observables (parity.authors_features) in the same placed 1v1 state: distances over the
+    field's diagonal, negated position vectors, the sigmoid of dm_control's stats_vel_ball_to_goal.
+    Angles compare on the circle. v1 (the default) differs in all three."""
+    import jax
+    import numpy as np
+
+    from mjx_soccer.env import make
+
+    setup = parity.Setup(walkers=((-3.0, 2.0, 0.7), (4.0, -1.5, 2.5)), ball=(1.5, 1.0, 0.35),
+                         ball_vel=(3.0, -1.0, 0.0), walker_vel=((1.0, 0.5), (-0.5, 2.0)))
+    dm = parity.dm_control_env(1, 1, control_timestep=0.05)
+    ref = parity.authors_features(dm, parity.place_dm_control(dm, setup))
+
+    def worst(features):
+        env = make(1, 1, features=features)
+        obs = np.asarray(parity.scripted_state(env, jax.jit(env.reset)(jax.random.PRNGKey(0)), setup).obs)
+        gaps = [abs(obs[i, k] - a) if j == 0 else min(abs(obs[i, k + 1] - b) % 1, 1 - abs(obs[i, k + 1] - b) % 1)
+                for i, f in enumerate(ref) for k, (a, b) in f.items() for j in (0, 1)]
+        return max(gaps)
+
+    assert worst("authors") < 1e-5
+    assert worst("v1") > 0.1

@@ -32,7 +32,7 @@ def test_smoke_run_writes_every_artefact(smoke_run):
     # Snapshots every 80 env steps in the last 20 % of 800 steps: at 720 and 800.
     assert sorted(os.listdir(os.path.join(run_dir, "snapshots"))) == ["000000000720.msgpack", "000000000800.msgpack"]
     params, meta = checkpoint.load_params(os.path.join(run_dir, "final_policy.msgpack"))
-    assert meta["stage"] == "1v0" and meta["env_steps"] == 800
+    assert meta["stage"] == "1v0" and meta["env_steps"] == 800 and meta["features"] == "v1"
     assert jax.tree.leaves(params)[0].shape[:2] == (1, 1)  # [seeds, learners, ...]
     assert sorted(os.listdir(os.path.join(run_dir, "checkpoints"))) == ["100", "80"]
     events = _tensorboard_scalars(os.path.join(run_dir, "tensorboard"))
@@ -104,6 +104,9 @@ def _tensorboard_scalars(logdir: str) -> dict[str, list[tuple[int, float]]]:
     (["num_envs=\u0661\u0660\u0660"], "num_envs='\u0661\u0660\u0660' is not allowed: an integer"),  # Arabic-Indic 100
     (["lr_per_seed=1e-4,nan"], "lr_per_seed='1e-4,nan' is not allowed: comma-separated floats"),
     (["buffer_size=2147483648"], "buffer_size=2147483648 is not allowed: below 2**31 transitions per player"),
+    (["features=paper"], "features='paper' is not allowed: one of ('v1', 'authors')"),
+    (["stage=1v1", "features=authors", "opponent=shipped:1v0"],
+     "opponent='shipped:1v0' was trained with features='v1', not the features='authors' of this match"),
 ])
 def test_bad_overrides_exit_2_with_one_line(args, needle, capsys):
     assert train.main(args) == 2

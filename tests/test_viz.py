@@ -180,6 +180,19 @@ def test_render_bad_sources_exit_2_naming_the_side(args, needle, capsys):
     assert needle in err and "\n" not in err and "Traceback" not in err
 
 
+def test_render_refuses_teams_trained_on_two_observations(tmp_path, capsys):
+    from mjx_soccer import render
+    from mjx_soccer.agents import policy
+
+    params, net, meta, names = policy.load_spec("shipped:1v0")
+    other = str(tmp_path / "authors.msgpack")
+    policy.save_agents(other, params, net, names, {**meta, "features": "authors"})
+    assert render.main(["shipped:1v0", other, "format=1v1"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert f"AWAY {other!r} was trained with features='authors', not the features='v1' of this match" in err
+    assert "\n" not in err and "Traceback" not in err
+
+
 def _one_error_line(capsys) -> str:
     err = capsys.readouterr().err.strip()
     assert "\n" not in err and "Traceback" not in err and err.startswith("error: "), err

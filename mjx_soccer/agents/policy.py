@@ -150,6 +150,26 @@ def load_spec(spec: str):
     return params, net, meta, names
 
 
+def features_of(meta: dict) -> str:
+    """EnvConfig.features of the observation a policy file's agents were trained on ('v1' for the
+    files written before the option, the shipped agents among them)."""
+    return meta.get("features", "v1")
+
+
+def spec_features(spec: str) -> str:
+    """features_of the policy file a spec names (load_spec's specs)."""
+    from mjx_soccer.checkpoint import load_params
+    return features_of(load_params(resolve(spec.partition("@")[0]))[1])
+
+
+def check_features(spec: str, features: str) -> None:
+    """ValueError naming spec if its agents were trained on other features than `features`."""
+    theirs = spec_features(spec)
+    if theirs != features:
+        raise ValueError(f"{spec!r} was trained with features={theirs!r}, not the features={features!r} of "
+                         f"this match: set features={theirs} or pick agents trained with features={features}")
+
+
 def load_team(spec: str, size: int):
     """(params [size, ...], NetworkConfig, names) for a frozen team of `size` from a policy spec
     (load_spec). A single agent fills a team of two by playing both positions."""

@@ -3,7 +3,7 @@
 Every vector is expressed in the player's own frame (dm_control's head_body frame, whose yaw is
 HEAD_BODY_YAW - q_steer) and turned into polar form. Layout for player i, 18 + 6 (n - 1) floats:
 
-    [0:2]   ball position               (dist / pitch diagonal, angle / 2pi)
+    [0:2]   ball position               (dist / diagonal, angle / 2pi)
     [2:4]   own velocity                (tanh magnitude, angle / 2pi)    velocimeter
     [4:6]   own acceleration            (tanh magnitude, angle / 2pi)    accelerometer
     [6:8]   opponent goal position      (dist, angle)
@@ -15,6 +15,8 @@ HEAD_BODY_YAW - q_steer) and turned into polar form. Layout for player i, 18 + 6
     then for each other player j (opponents first, then teammates), 6 floats:
             j position (dist, angle), j velocity (tanh magnitude, angle), j -> ball (dist, angle)
 
+The diagonal is the pitch's (v1) or the field's (features='authors': EnvConfig.features, which
+also negates the position vectors and projects the ball's world velocity in the sigmoid feature).
 Velocities of other bodies are relative to the player's rotating frame, as dm_control's
 framelinvel sensors with a reference frame report them. Everything is clipped to [-1, 1].
 """
@@ -26,7 +28,7 @@ from typing import NamedTuple
 import jax
 import jax.numpy as jnp
 
-from mjx_soccer.env.arena import GOAL_HALF_DEPTH, HEAD_BODY_YAW, ArenaLayout
+from mjx_soccer.env.arena import GOAL_HALF_DEPTH, GOAL_HALF_HEIGHT, HEAD_BODY_YAW, ArenaLayout
 
 OWN_FEATURES = 18
 OTHER_FEATURES = 6
@@ -72,6 +74,17 @@ def pitch_diagonal(pitch: jax.Array) -> jax.Array:
     return 2.0 * jnp.sqrt(pitch[0] ** 2 + pitch[1] ** 2)
 
 
+def field_diagonal(pitch: jax.Array) -> jax.Array:
+    """The diagonal of dm_control's field detector (half-size pitch - 2 GOAL_HALF_DEPTH): the
+    authors' max_dist, |field_front_left - field_back_right|."""
+    return 2.0 * jnp.sqrt((pitch[0] - 2 * GOAL_HALF_DEPTH) ** 2 + (pitch[1] - 2 * GOAL_HALF_DEPTH) ** 2)
+
+
+def diagonal(pitch: jax.Array, features: str) -> jax.Array:
+    """What distances are divided by under EnvConfig.features."""
+    return field_diagonal(pitch) if features == "authors" else pitch_diagonal(pitch)
+
+
 def _angle(v: jax.Array) -> jax.Array:
     """atan2 mapped to [0, 1); a (near-)zero vector has angle 0 whatever the signs of its zeros."""
     angle = jnp.mod(jnp.arctan2(v[..., 1], v[..., 0]), 2 * jnp.pi) / (2 * jnp.pi)
@@ -103,12 +116,18 @@ def _relative_velocity(k: Kinematics, i, target_pos, target_vel):
     return target_vel - k.vel[i] - w * jnp.stack([-r[..., 1], r[..., 0]], axis=-1)
 
 
-def observe(layout: ArenaLayout, k: Kinematics, pitch: jax.Array, kickable_ever: jax.Array) -> jax.Array:
-    """Returns f32[A, 18 + 6 (A - 1)] observations for every player."""
-    diag = pitch_diagonal(pitch)
+def observe(layout: ArenaLayout, k: Kinematics, pitch: jax.Array, kickable_ever: jax.Array,
+            features: str = "v1") -> jax.Array:
+    """Returns f32[A, 18 + 6 (A - 1)] observations for every player (features: EnvConfig's)."""
+    authors = features == "authors"
+    diag = diagonal(pitch, features)
     goals = goal_centres(pitch)
     ball = k.ball_pos[:2]
     num = k.pos.shape[0]
+    sign = -1.0 if authors else 1.0  # the authors negate every position vector
+
+    def position(v):
+        return polar_position(sign * v, diag)
 
     def one(i):
         yaw = k.yaw[i]
@@ -116,17 +135,21 @@ def observe(layout: ArenaLayout, k: Kinematics, pitch: jax.Array, kickable_ever:
         opp_goal, own_goal = goals[1 - team], goals[team]
         ego = lambda v: to_frame(v, yaw)  # noqa: E731
         ball_vel = ego(_relative_velocity(k, i, ball, k.ball_vel[:2]))
-        to_opp = ego(opp_goal - ball)
-        proj = jnp.dot(ball_vel, to_opp) / (jnp.linalg.norm(to_opp) + 1e-6)
+        if authors:  # the ball's world velocity, 3-D direction to the goal's centre (stats_vel_ball_to_goal)
+            to_goal = jnp.concatenate([opp_goal, jnp.array([GOAL_HALF_HEIGHT])]) - k.ball_pos
+            proj = jnp.dot(k.ball_vel, to_goal) / (jnp.linalg.norm(to_goal) + 1e-6)
+        else:  # v1: its velocity relative to the player's rotating frame, in the plane
+            to_opp = ego(opp_goal - ball)
+            proj = jnp.dot(ball_vel, to_opp) / (jnp.linalg.norm(to_opp) + 1e-6)
         own = jnp.concatenate([
-            polar_position(ego(ball - k.pos[i]), diag),
+            position(ego(ball - k.pos[i])),
             polar_velocity(ego(k.vel[i])),
             polar_velocity(ego(k.acc[i])),
-            polar_position(ego(opp_goal - k.pos[i]), diag),
-            polar_position(ego(own_goal - k.pos[i]), diag),
+            position(ego(opp_goal - k.pos[i])),
+            position(ego(own_goal - k.pos[i])),
             polar_velocity(ball_vel),
-            polar_position(to_opp, diag),
-            polar_position(ego(own_goal - ball), diag),
+            position(ego(opp_goal - ball)),
+            position(ego(own_goal - ball)),
             jnp.stack([jax.nn.sigmoid(proj), kickable_ever[i].astype(jnp.float32)]),
         ])
         if num == 1:
@@ -135,9 +158,9 @@ def observe(layout: ArenaLayout, k: Kinematics, pitch: jax.Array, kickable_ever:
         pos_j = k.pos[j]
         vel_j = _relative_velocity(k, i, pos_j, k.vel[j])
         other = jnp.concatenate([
-            polar_position(ego(pos_j - k.pos[i]), diag),
+            position(ego(pos_j - k.pos[i])),
             polar_velocity(ego(vel_j)),
-            polar_position(ego(ball[None] - pos_j), diag),
+            position(ego(ball[None] - pos_j)),
         ], axis=-1)  # [A-1, 6]
         return jnp.concatenate([own, other.reshape(-1)])
 

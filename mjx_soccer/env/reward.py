@@ -1,7 +1,8 @@
 """Per-player rewards: the paper's dense reward (Eqs. 1-3) and sparse reward (Eq. 4).
 
 Team l (0 home, 1 away) scores in goal 1 - l. With d the player-ball distance and D^l the
-ball's distance to the goal where team l scores, both divided by the pitch diagonal:
+ball's distance to the goal where team l scores, both divided by the pitch's diagonal (or the
+field's: EnvConfig.features='authors'):
 
     goal scored        +alpha for the scoring team, -alpha for the other
     first kickable     beta - 0.1                      (d <= lambda, never kickable before)
@@ -16,13 +17,13 @@ import jax.numpy as jnp
 
 from mjx_soccer.env.arena import ArenaLayout
 from mjx_soccer.env.config import EnvConfig
-from mjx_soccer.env.obs import Kinematics, goal_centres, pitch_diagonal
+from mjx_soccer.env.obs import Kinematics, diagonal, goal_centres
 
 
-def distances(layout: ArenaLayout, k: Kinematics, pitch: jax.Array) -> tuple[jax.Array, jax.Array]:
+def distances(layout: ArenaLayout, k: Kinematics, pitch: jax.Array, features: str = "v1") -> tuple[jax.Array, jax.Array]:
     """Returns (d f32[A], D f32[2]): normalised player-ball distances and ball-to-goal distances,
-    D[l] being the distance to the goal where team l scores."""
-    diag = pitch_diagonal(pitch)
+    D[l] being the distance to the goal where team l scores (over EnvConfig.features' diagonal)."""
+    diag = diagonal(pitch, features)
     ball = k.ball_pos[:2]
     d = jnp.linalg.norm(k.pos - ball, axis=-1) / diag
     goals = goal_centres(pitch)  # [home goal, away goal]; home scores in the away goal

@@ -188,9 +188,10 @@ class SoccerEnv:
     def _fresh_state(self, data, pitch, key, nonfinite_resets) -> EnvState:
         lay = self.layout
         k = obs_lib.kinematics(lay, data.qpos, data.qvel, data.qacc)
-        d, big_d = reward_lib.distances(lay, k, pitch)
-        kickable = d <= self.cfg.kickable_distance
-        observation = obs_lib.observe(lay, k, pitch, kickable)
+        d, big_d = reward_lib.distances(lay, k, pitch, self.cfg.features)
+        # The authors' wrapper counts nothing kickable at kick-off; v1 counts a ball within reach.
+        kickable = jnp.zeros_like(d, bool) if self.cfg.features == "authors" else d <= self.cfg.kickable_distance
+        observation = obs_lib.observe(lay, k, pitch, kickable, self.cfg.features)
         a = self.num_players
         return EnvState(
             data=data, obs=observation, next_obs=observation, reward=jnp.zeros(a),
@@ -285,11 +286,13 @@ class SoccerEnv:
 
         finite = jnp.all(jnp.isfinite(data.qpos)) & jnp.all(jnp.isfinite(data.qvel))
         k = obs_lib.kinematics(lay, data.qpos, data.qvel, data.qacc)
-        d, big_d = reward_lib.distances(lay, k, state.pitch)
+        d, big_d = reward_lib.distances(lay, k, state.pitch, cfg.features)
         rew = reward_lib.reward(cfg, lay, scored=scored, d=d, prev_d=state.prev_d, big_d=big_d,
                                 prev_big_d=state.prev_big_d, kickable_before=state.kickable_ever)
         kickable_ever = state.kickable_ever | (d <= cfg.kickable_distance)
-        observation = obs_lib.observe(lay, k, state.pitch, kickable_ever)
+        # The authors' wrapper observes before it rewards: its flag is the previous step's.
+        observation = obs_lib.observe(lay, k, state.pitch, state.kickable_ever if cfg.features == "authors"
+                                      else kickable_ever, cfg.features)
 
         # Ball-touch bookkeeping (dm_control SoccerBall.after_step) and behaviour statistics.
         ball_pos = k.ball_pos

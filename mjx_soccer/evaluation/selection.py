@@ -246,7 +246,8 @@ def select(run_dir: str, cfg: SelectionConfig = SelectionConfig(), log=print) ->
     picked = [names[u] for u in competitors[chosen["index"]]]  # the selected units
 
     save_agents(os.path.join(run_dir, SELECTED_FILE), gather(params, list(team)), net, team_names,
-                {"stage": stage, "selected_from": os.path.abspath(run_dir), "control_timestep": env_cfg.control_timestep})
+                {"stage": stage, "selected_from": os.path.abspath(run_dir), "control_timestep": env_cfg.control_timestep,
+                 "features": env_cfg.features})
     report = {
         "stage": stage, "format": f"{home_n}v{away_n}", "run_dir": os.path.abspath(run_dir),
         "opponent": train_cfg.opponent, "opponent_names": opponent_names, "config": dataclasses.asdict(cfg),
