@@ -63,9 +63,7 @@ def population(sources: list[str], cfg: EvaluateConfig):
     import jax
     import jax.numpy as jnp
 
-    from mjx_soccer.agents.policy import load_spec
-
-    from mjx_soccer.agents.policy import features_of
+    from mjx_soccer.agents.policy import features_of, load_spec
 
     parts, names, groups, net, features = [], [], [], None, None
     for spec in sources:

@@ -94,8 +94,9 @@ def authors_features(env, physics) -> list[dict[int, tuple[float, float]]]:
     """The authors' wrapper (dm_soccer2gym's DmGoalWrapper.getObservation) computed from
     dm_control's own observables of a placed dm_control_env, for the features that
     EnvConfig.features='authors' changes: per player, {observation index: (value, value)} for the
-    polar positions (distance over the field's diagonal, angle / 2pi) and (the sigmoid feature, 0).
-    The reference of tests/test_parity.py; each player's first opponent only."""
+    polar positions (distance over the field's diagonal, angle / 2pi) and at 16 (the sigmoid
+    feature, the kickable flag: 0, as at every kick-off). The reference of tests/test_parity.py;
+    each player's first opponent only."""
     def ob(walker, name):
         return np.asarray(walker.observables.as_dict(fully_qualified=False)[name]
                           .observation_callable(physics)(), np.float64).reshape(-1)

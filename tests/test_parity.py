@@ -50,9 +50,12 @@ def test_authors_features_match_the_authors_wrapper_on_dm_control():
     def worst(features):
         env = make(1, 1, features=features)
         obs = np.asarray(parity.scripted_state(env, jax.jit(env.reset)(jax.random.PRNGKey(0)), setup).obs)
-        gaps = [abs(obs[i, k] - a) if j == 0 else min(abs(obs[i, k + 1] - b) % 1, 1 - abs(obs[i, k + 1] - b) % 1)
-                for i, f in enumerate(ref) for k, (a, b) in f.items() for j in (0, 1)]
-        return max(gaps)
+        def gap(x, want, circular):
+            d = abs(x - want)
+            return min(d % 1, 1 - d % 1) if circular else d
+
+        return max(max(gap(obs[i, k], a, False), gap(obs[i, k + 1], b, k != 16))  # 17: the kickable flag
+                   for i, f in enumerate(ref) for k, (a, b) in f.items())
 
     assert worst("authors") < 1e-5
     assert worst("v1") > 0.1
