@@ -50,6 +50,7 @@ def test_authors_features_match_the_authors_wrapper_on_dm_control():
     def worst(features):
         env = make(1, 1, features=features)
         obs = np.asarray(parity.scripted_state(env, jax.jit(env.reset)(jax.random.PRNGKey(0)), setup).obs)
+
         def gap(x, want, circular):
             d = abs(x - want)
             return min(d % 1, 1 - d % 1) if circular else d
