@@ -75,10 +75,11 @@ def population(sources: list[str], cfg: EvaluateConfig):
         if net is not None and n != net:
             raise ConfigError(f"source {spec!r} is not allowed: its network ({n}) differs from the first source's "
                               f"({net}); evaluate one architecture at a time")
-        if features is not None and features_of(meta) != features:
-            raise ConfigError(f"source {spec!r} is not allowed: it was trained with features={features_of(meta)!r}, "
+        theirs = features_of(meta)
+        if features is not None and theirs != features:
+            raise ConfigError(f"source {spec!r} is not allowed: it was trained with features={theirs!r}, "
                               f"the first source with features={features!r}; evaluate one observation at a time")
-        net, features = n, features_of(meta)
+        net, features = n, theirs
         label = os.path.basename(os.path.normpath(path)) or path
         start = len(names)
         names += [f"{label}:{a}" if len(agent_names) > 1 else label for a in agent_names]

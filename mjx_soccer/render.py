@@ -295,7 +295,7 @@ def write_gif(frames, path: str, fps: float) -> None:
 def render(home_spec: str, away_spec: str | None, cfg: RenderConfig, log=print) -> dict:
     import jax
 
-    from mjx_soccer.agents.policy import check_features, load_playing_team, spec_features
+    from mjx_soccer.agents.policy import load_playing_team, spec_features
     from mjx_soccer.env import SoccerEnv
     from mjx_soccer.env.config import EnvConfig
 
@@ -312,8 +312,7 @@ def render(home_spec: str, away_spec: str | None, cfg: RenderConfig, log=print) 
 
     def team(spec, size, n_opponents, side):
         try:
-            check_features(spec, features)
-            return load_playing_team(spec, size, n_opponents)
+            return load_playing_team(spec, size, n_opponents, features)
         except (OSError, ValueError, KeyError) as e:
             raise ConfigError(f"{side} {str(e).splitlines()[0]}") from None
 

@@ -46,10 +46,9 @@ def load_opponents(cfg: TrainConfig):
         prev = {1: "1v0", 2: "1v1"}[away]
         raise ConfigError(f"stage={cfg.stage} needs opponent=PATH: a {prev} run directory with a selection "
                           f"(python -m mjx_soccer.select RUN_DIR), a {prev} policy file or shipped:{prev}")
-    from mjx_soccer.agents.policy import check_features, load_playing_team
+    from mjx_soccer.agents.policy import load_playing_team
     try:
-        check_features(cfg.opponent, cfg.features)
-        return load_playing_team(cfg.opponent, away, home)
+        return load_playing_team(cfg.opponent, away, home, cfg.features)
     except (OSError, ValueError, KeyError) as e:
         raise ConfigError(f"opponent={str(e).splitlines()[0]}") from None
 

@@ -162,18 +162,15 @@ def spec_features(spec: str) -> str:
     return features_of(load_params(resolve(spec.partition("@")[0]))[1])
 
 
-def check_features(spec: str, features: str) -> None:
-    """ValueError naming spec if its agents were trained on other features than `features`."""
-    theirs = spec_features(spec)
-    if theirs != features:
+def load_team(spec: str, size: int, features: str | None = None):
+    """(params [size, ...], NetworkConfig, names) for a frozen team of `size` from a policy spec
+    (load_spec). A single agent fills a team of two by playing both positions. features: the
+    match's EnvConfig.features, which the agents must have been trained on (ValueError naming spec)."""
+    params, net, meta, names = load_spec(spec)
+    theirs = features_of(meta)
+    if features is not None and theirs != features:
         raise ValueError(f"{spec!r} was trained with features={theirs!r}, not the features={features!r} of "
                          f"this match: set features={theirs} or pick agents trained with features={features}")
-
-
-def load_team(spec: str, size: int):
-    """(params [size, ...], NetworkConfig, names) for a frozen team of `size` from a policy spec
-    (load_spec). A single agent fills a team of two by playing both positions."""
-    params, net, _, names = load_spec(spec)
     n = len(names)
     if n == size:
         return params, net, names
@@ -183,10 +180,10 @@ def load_team(spec: str, size: int):
                      f"pick one with @INDEX")
 
 
-def load_playing_team(spec: str, size: int, n_opponents: int):
+def load_playing_team(spec: str, size: int, n_opponents: int, features: str | None = None):
     """load_team, checked to play a match against n_opponents (ValueError naming spec if its
     network cannot read that match's observation)."""
-    params, net, names = load_team(spec, size)
+    params, net, names = load_team(spec, size, features)
     try:
         view_indices(net, 0, n_opponents, size - 1)
     except ValueError as e:
