@@ -62,6 +62,22 @@ def test_curriculum_rerun_keeps_finished_stages(curriculum_run):
 
 
 @pytest.mark.slow
+def test_curriculum_features_reach_every_stage_and_its_selection(tmp_path):
+    """features=authors, as benchmarks/gpu_job.sh's `authors` plan runs it: every stage trains with
+    it, 1v1 takes the 1v0 selection as its opponent (load_team refuses one of other features), and
+    each stage's final and selected policies record it."""
+    root = str(tmp_path)
+    summary = curriculum.run(["preset=smoke", f"root={root}", "stages=1v0,1v1", "features=authors"],
+                             log=lambda _: None)
+    assert list(summary) == ["1v0", "1v1"]
+    for stage in ("1v0", "1v1"):
+        with open(os.path.join(root, stage, "config.json")) as f:
+            assert json.load(f)["features"] == "authors"
+        for name in ("final_policy.msgpack", "selected.msgpack"):
+            assert load_agents(os.path.join(root, stage, name))[2]["features"] == "authors"
+
+
+@pytest.mark.slow
 def test_frozen_opponents_act_deterministically_and_never_change(curriculum_run):
     from mjx_soccer.training.loop import Trainer
 
