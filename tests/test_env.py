@@ -288,6 +288,26 @@ def test_time_limit_truncates_and_resets_freshly(compiled):
     assert not np.allclose(np.asarray(s.pitch), first_pitch)
 
 
+def test_non_finite_physics_resets_and_counts_the_match(compiled):
+    """A match whose state goes non-finite is truncated (not terminated) and reset to a fresh
+    kick-off; its reward and statistics are zero and its next_obs is the observation it started
+    the step from, so that nothing non-finite reaches a learner; the reset match plays on."""
+    c = compiled(1, 1)
+    s = c.reset(jax.random.PRNGKey(13))
+    s = c.env.place(s, qpos=s.data.qpos, qvel=jnp.full(c.env.mj_model.nv, jnp.nan))
+    s2 = c.step(s, still(c))
+    assert bool(s2.truncated) and not bool(s2.terminated)
+    assert int(s2.nonfinite_resets) == 1 and float(s2.metrics["nonfinite"]) == 1.0
+    np.testing.assert_array_equal(np.asarray(s2.reward), 0.0)
+    np.testing.assert_array_equal(np.asarray(s2.next_obs), np.asarray(s.obs))
+    assert all(np.isfinite(float(v)) for v in s2.metrics.values())
+    assert int(s2.t) == 0 and np.all(np.isfinite(np.asarray(s2.obs)))
+    assert np.all(np.isfinite(np.asarray(s2.data.qpos))) and np.all(np.asarray(s2.data.qvel) == 0.0)
+    s3 = c.step(s2, still(c))
+    assert float(s3.metrics["nonfinite"]) == 0.0 and int(s3.nonfinite_resets) == 1
+    assert np.all(np.isfinite(np.asarray(s3.obs))) and np.all(np.isfinite(np.asarray(s3.data.qvel)))
+
+
 def test_kickoffs_are_fresh_and_clear(compiled):
     c = compiled(2, 2)
     s = c.vreset(jax.random.split(jax.random.PRNGKey(6), 32))

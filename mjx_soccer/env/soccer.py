@@ -4,7 +4,9 @@ Both are jittable and vmappable over matches. A step applies the actions for
 control_timestep / physics_timestep physics substeps, detects a goal at any substep (sudden
 death: terminated), registers the first ball touch, throws the ball in when it left the field
 (at the start of the next step, as dm_control), truncates at the time limit and auto-resets a
-finished match with a fresh kick-off, keeping the pre-reset observation in `next_obs`.
+finished match with a fresh kick-off, keeping the pre-reset observation in `next_obs`. A match
+whose physics goes non-finite is reset the same way and marked truncated, with zero reward and
+statistics and its last finite observation in `next_obs`.
 """
 
 from __future__ import annotations
@@ -307,14 +309,18 @@ class SoccerEnv:
         passed = hit & had_hit & (first != last_hit) & (new_team == old_team)
         intercepted = hit & had_hit & (new_team != old_team)
         far = dist_between > 10.0
-        metrics = self._metrics(k, scored, passed, intercepted, far, new_team)
+        # A match whose physics went non-finite measured nothing: its statistics count zero, its
+        # reward is zero and its next_obs is the last finite observation (the step's start), so
+        # that a learner's target bootstraps from a state the match really was in.
+        metrics = {name: jnp.where(finite, v, 0.0)
+                   for name, v in self._metrics(k, scored, passed, intercepted, far, new_team).items()}
         metrics.update(episode_length=(state.t + 1).astype(jnp.float32), throw_in=thrown.astype(jnp.float32),
                        nonfinite=(~finite).astype(jnp.float32))
 
         terminated = (scored != 0) & finite
         t = state.t + 1
         truncated = ((t >= cfg.max_episode_steps) & ~terminated) | ~finite
-        observation = jnp.where(finite, observation, 0.0)
+        observation = jnp.where(finite, observation, state.obs)
         rew = jnp.where(finite, rew, 0.0)
         stepped = EnvState(
             data=data, obs=observation, next_obs=observation, reward=rew, terminated=terminated,
