@@ -40,6 +40,59 @@ def test_shapes_and_ranges(compiled, home, away):
     assert list(env.team) == [0] * home + [1] * away
 
 
+# README "Coming from another tool": dm_control soccer.load(team_size=2)'s rules.
+DM_CONTROL_LIKE = dict(control_timestep=0.025, time_limit=45.0, pitch="dm_control", keep_aspect_ratio=False,
+                       walker_contacts=True, walker_post_contacts=True, ball_head_contacts=True,
+                       full_ball_condim=True, action_dim=3, reward="sparse")
+
+
+def _pairs(env) -> dict[tuple[str, str], int]:
+    """The model's contact pairs: (geom, geom) names, sorted -> condim."""
+    m = env.mj_model
+    name = lambda g: mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g)  # noqa: E731
+    return {tuple(sorted((name(g1), name(g2)))): int(d) for g1, g2, d in zip(m.pair_geom1, m.pair_geom2, m.pair_dim)}
+
+
+@pytest.mark.slow  # the default suite's time: one more env compiled
+def test_dm_control_like_options_build_and_play(compiled):
+    """The options reach the model (walker-walker, walker-post and ball-head pairs; condim 6 for
+    the ball on walkers and posts), two walkers rolling at each other collide instead of passing
+    through each other as in the default arena, and the game plays with 3-D actions and +-1
+    rewards on dm_control's pitches."""
+    c, plain = compiled(2, 2, **DM_CONTROL_LIKE), compiled(2, 2)
+    env = c.env
+    assert (env.action_size, env.cfg.n_substeps, env.cfg.max_episode_steps) == (3, 5, 1800)
+    pairs, plain_pairs = _pairs(env), _pairs(plain.env)
+    added = set(pairs) - set(plain_pairs)
+    assert set(plain_pairs) <= set(pairs) and len(added) == 6 + 4 * 4 + 4
+    count = lambda *parts: sum(sorted(x.split("/")[-1] for x in p) == sorted(parts) for p in added)  # noqa: E731
+    assert count("shell", "shell") == 6 and count("shell", "left_post") + count("shell", "right_post") == 16
+    assert count("ball", "head") == 4
+    ball = lambda ps: {d for p, d in ps.items() if "ball" in p}  # noqa: E731
+    assert ball(pairs) == {6} and ball(plain_pairs) == {3, 6}  # the ball-ground pair is condim 6 in both
+
+    walkers = ((-1.5, 0.0, 0.0), (-6.0, -6.0, 0.0), (1.5, 0.0, math.pi), (6.0, 6.0, math.pi))
+    gaps = {}
+    for name, e in (("dm_control", c), ("default", plain)):
+        s = placed(e, Setup(walkers, (0.0, 8.0, 0.35)))
+        roll = jnp.zeros((4, e.env.action_size)).at[0, 0].set(1.0).at[2, 0].set(1.0)
+        gap = []
+        for _ in range(round(1.5 / e.env.cfg.control_timestep)):  # 3 m apart: they meet within 1 s
+            s = e.step(s, roll)
+            q = np.asarray(s.data.qpos)[e.env.layout.root_qpos[:, :2]]
+            gap.append(np.linalg.norm(q[0] - q[2]))
+        gaps[name] = min(gap)
+    assert gaps["dm_control"] > 1.5 * arena.SHELL_RADIUS and gaps["default"] < 0.5 * arena.SHELL_RADIUS
+    s = c.vreset(jax.random.split(jax.random.PRNGKey(14), 8))
+    pitch = np.asarray(s.pitch)
+    assert np.all(pitch >= np.array([32.0, 24.0]) - 1e-4) and np.all(pitch <= np.array([48.0, 36.0]) + 1e-4)
+    assert np.ptp(pitch[:, 0] / pitch[:, 1]) > 0.05  # length and width drawn apart
+    for k in jax.random.split(jax.random.PRNGKey(15), 10):
+        s = c.vstep(s, jax.random.uniform(k, (8, 4, 3), minval=-1, maxval=1))
+        assert set(np.unique(np.asarray(s.reward))) <= {-1.0, 0.0, 1.0}
+    assert np.all(np.isfinite(np.asarray(s.obs))) and int(s.nonfinite_resets.sum()) == 0
+
+
 def test_same_key_same_result(compiled):
     c = compiled(1, 1)
     actions = jax.random.uniform(jax.random.PRNGKey(3), (5, 2, 2), minval=-1, maxval=1)
