@@ -150,9 +150,9 @@ class EnvConfig:
             _fail("features", self.features, f"one of {FEATURES}")
         if self.impl not in IMPLS:
             _fail("impl", self.impl, f"one of {IMPLS} (MuJoCo Warp is not supported)")
-        if self.solver_iterations < 1 or self.ls_iterations < 1:
-            _fail("solver_iterations, ls_iterations", (self.solver_iterations, self.ls_iterations),
-                  "positive integers")
+        for name in ("solver_iterations", "ls_iterations"):
+            if getattr(self, name) < 1:
+                _fail(name, getattr(self, name), "a positive integer")
         if not 0 < self.kickable_distance < 1:
             _fail("kickable_distance", self.kickable_distance, "a normalised distance in (0, 1)")
         if not 0 < self.spawn_ratio < 1:
