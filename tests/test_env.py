@@ -91,8 +91,8 @@ def test_dm_control_like_options_build_and_play(compiled):
     # measured over 4,096 kick-offs).
     qpos = c.vreset(jax.random.split(jax.random.PRNGKey(16), 256)).data.qpos
     xy = np.asarray(qpos)[:, env.layout.root_qpos[:, :2]]  # [256, 4, 2]
-    gaps = np.linalg.norm(xy[:, :, None] - xy[:, None], axis=-1) + 1e3 * np.eye(4)
-    assert gaps.min() > 2 * arena.WALKER_REACH
+    apart = np.linalg.norm(xy[:, :, None] - xy[:, None], axis=-1) + 1e3 * np.eye(4)
+    assert apart.min() > 2 * arena.WALKER_REACH
     for k in jax.random.split(jax.random.PRNGKey(15), 10):
         s = c.vstep(s, jax.random.uniform(k, (8, 4, 3), minval=-1, maxval=1))
         assert set(np.unique(np.asarray(s.reward))) <= {-1.0, 0.0, 1.0}
@@ -361,7 +361,10 @@ def test_non_finite_physics_resets_and_counts_the_match(compiled):
     the step from, so that nothing non-finite reaches a learner; the reset match plays on."""
     c = compiled(1, 1)
     s = c.reset(jax.random.PRNGKey(13))
-    s = c.env.place(s, qpos=s.data.qpos, qvel=jnp.full(c.env.mj_model.nv, jnp.nan))
+    # Velocities of 1e30 m/s: a finite state and observation (tanh saturates) whose physics
+    # step overflows.
+    s = c.env.place(s, qpos=s.data.qpos, qvel=jnp.full(c.env.mj_model.nv, 1e30))
+    assert np.all(np.isfinite(np.asarray(s.obs)))
     s2 = c.step(s, still(c))
     assert bool(s2.truncated) and not bool(s2.terminated)
     assert int(s2.nonfinite_resets) == 1 and float(s2.metrics["nonfinite"]) == 1.0
