@@ -83,16 +83,16 @@ def test_dm_control_like_options_build_and_play(compiled):
             gap.append(np.linalg.norm(q[0] - q[2]))
         gaps[name] = min(gap)
     assert gaps["dm_control"] > 1.5 * arena.SHELL_RADIUS and gaps["default"] < 0.5 * arena.SHELL_RADIUS
-    s = c.vreset(jax.random.split(jax.random.PRNGKey(14), 8))
-    pitch = np.asarray(s.pitch)
-    assert np.all(pitch >= np.array([32.0, 24.0]) - 1e-4) and np.all(pitch <= np.array([48.0, 36.0]) + 1e-4)
-    assert np.ptp(pitch[:, 0] / pitch[:, 1]) > 0.05  # length and width drawn apart
     # Colliding walkers kick off apart (without that rule 0.58 % of pairs would start within reach:
     # measured over 4,096 kick-offs).
     qpos = c.vreset(jax.random.split(jax.random.PRNGKey(16), 256)).data.qpos
     xy = np.asarray(qpos)[:, env.layout.root_qpos[:, :2]]  # [256, 4, 2]
     apart = np.linalg.norm(xy[:, :, None] - xy[:, None], axis=-1) + 1e3 * np.eye(4)
     assert apart.min() > 2 * arena.WALKER_REACH
+    s = c.vreset(jax.random.split(jax.random.PRNGKey(14), 8))
+    pitch = np.asarray(s.pitch)
+    assert np.all(pitch >= np.array([32.0, 24.0]) - 1e-4) and np.all(pitch <= np.array([48.0, 36.0]) + 1e-4)
+    assert np.ptp(pitch[:, 0] / pitch[:, 1]) > 0.05  # length and width drawn apart
     for k in jax.random.split(jax.random.PRNGKey(15), 10):
         s = c.vstep(s, jax.random.uniform(k, (8, 4, 3), minval=-1, maxval=1))
         assert set(np.unique(np.asarray(s.reward))) <= {-1.0, 0.0, 1.0}
