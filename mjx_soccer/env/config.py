@@ -111,7 +111,9 @@ class EnvConfig:
     observation, which trained the shipped agents: distances over the pitch's diagonal (50-60 m,
     so lambda = 0.03 is 1.5-1.8 m, beyond the 1.25 m at which a walker can touch the ball), the
     ball's velocity relative to the player's rotating frame projected on the ball -> goal
-    direction, vectors from the player, the flag including this step and the kick-off."""
+    direction, vectors from the player, the flag including this step and the kick-off. Both
+    reward with the paper's Eq. 2 and its kickable test d <= lambda: the wrapper's simple_v2 drops
+    the -dd term once the ball was kickable and tests d < lambda."""
     kickable_distance: float = 0.03
     """lambda: normalised player-ball distance under which the ball is kickable."""
     spawn_ratio: float = 0.6
