@@ -76,6 +76,9 @@
 #               eighteenth session) against block_mass=false, physics 1/120 s and ls_iterations=1. About 5 minutes.
 #   seeds1v1    issue 3's 1v1 throughput over the seeds of one program: the 1v1 training chunk at the
 #               defaults with 1, 2 and 4 seeds (train_profile --parts chunk). About 5 minutes.
+#   taus        issue 3's learning per env step: 1v0 at the defaults, two seeds per run, tau 0.005
+#               (the default), 0.02 and 0.08, 3M steps each (README known limits: the target networks
+#               per env step). About 13 minutes.
 #   batch1v1    issue 3's 1v1 throughput target (>= 100k env steps/s): the 1v1 training chunk at
 #               4,096 matches and the same reuse (128 samples per env step) in fewer, larger
 #               updates: 64 x 8,192 (the runs' setting, 47,000 env steps/s), 32 x 16,384, 16 x
@@ -420,6 +423,16 @@ step "1v0 defaults, 1 seed, 8M steps, XLA_FLAGS='$flags'"
 XLA_FLAGS="$flags" $T1 eval_every=1000000 run_dir=/tmp/cur/s1 2>&1 | quiet >> "$J/curriculum.log"
 }
 
+taus() {  # README known limits (2026-12-18): 64 updates per 1,024 env steps move the target networks
+  # 16x more slowly per env step than the authors' one update per env step at the same tau. 1v0 at
+  # the defaults, two seeds in one program per tau: 0.005 (the default), 0.02 and 0.08 (16 x 0.005),
+  # 3M steps each (one seed at the default: 65.8-99.8 % at 3M, sixth session)
+for tau in 0.005 0.02 0.08; do
+  step "1v0 defaults, 2 seeds, tau=$tau, 3M steps"
+  $T1 num_seeds=2 tau=$tau total_steps=3000000 run_dir=/tmp/cur/tau$tau 2>&1 | quiet >> "$J/curriculum.log"
+done
+}
+
 nstep() {  # $1: n_step; with the command-buffer flags where speed_profile found them faster
 flags=$(faster_flags)
 step "1v0 defaults, 1 seed, n_step=$1, 4M steps, XLA_FLAGS='$flags'"
@@ -444,6 +457,7 @@ case "$PLAN" in
   target1v1) target1v1 ;;
   startup) startup ;;
   batch1v1) batch1v1 ;;
+  taus) taus ;;
   seeds1v1) seeds1v1 ;;
   unroll) unroll ;;
   coarse) coarse ;;
