@@ -426,7 +426,7 @@ XLA_FLAGS="$flags" $T1 eval_every=1000000 run_dir=/tmp/cur/s1 2>&1 | quiet >> "$
 taus() {  # README known limits (2026-12-18): 64 updates per 1,024 env steps move the target networks
   # 16x more slowly per env step than the authors' one update per env step at the same tau. 1v0 at
   # the defaults, two seeds in one program per tau: 0.005 (the default), 0.02 and 0.08 (16 x 0.005),
-  # 3M steps each (one seed at the default: 65.8-99.8 % at 3M, sixth session)
+  # 3M steps each (one seed at the default: 65.8-99.8 % at 3M in three H100 runs, README known limits)
 for tau in 0.005 0.02 0.08; do
   step "1v0 defaults, 2 seeds, tau=$tau, 3M steps"
   $T1 num_seeds=2 tau=$tau total_steps=3000000 run_dir=/tmp/cur/tau$tau 2>&1 | quiet >> "$J/curriculum.log"
