@@ -114,6 +114,10 @@ class TrainConfig:
     """Adam on one flat vector per network (optax.flatten): the same updates in fewer kernels,
     3.5 % more env steps/s at the 1v0 defaults on an H100 (benchmarks/RESULTS.md, eighth
     session); false runs Adam per parameter array, as runs before it."""
+    compute_dtype: str = TD3Config.compute_dtype
+    """The networks' computation dtype in the gradient updates: float32, or bfloat16 (mixed
+    precision, as FastTD3's `amp`: float32 parameters, optimiser states and losses; acting,
+    evaluation and saved policies stay float32)."""
     head_sizes: tuple[int, ...] = (32, 64)
     trunk_sizes: tuple[int, ...] = (256, 256)
     es: bool = True
@@ -220,7 +224,7 @@ class TrainConfig:
         return TD3Config(actor_lr=self.actor_lr, critic_lr=self.critic_lr, gamma=self.gamma, tau=self.tau,
                          policy_delay=self.policy_delay, exploration_noise=self.exploration_noise,
                          target_noise=self.target_noise, noise_clip=self.noise_clip,
-                         flat_optimizer=self.flat_optimizer)
+                         flat_optimizer=self.flat_optimizer, compute_dtype=self.compute_dtype)
 
     @property
     def num_iters(self) -> int:

@@ -241,3 +241,32 @@ def test_td3_config_rejects_bad_values():
         TD3Config(policy_delay=0)
     with pytest.raises(ValueError, match="tau=2"):
         TD3Config(tau=2)
+    with pytest.raises(ValueError, match="compute_dtype='float16' is not allowed: one of float32, bfloat16"):
+        TD3Config(compute_dtype="float16")
+
+
+def test_bfloat16_updates_compute_in_bfloat16_and_step_as_float32():
+    """compute_dtype=bfloat16: the update's products run in bfloat16 (its program holds bf16 dots;
+    acting's does not), parameters and optimiser states stay float32, and one critic and actor
+    update moves the parameters as the float32 update does, to bfloat16's precision (Adam's first
+    step is about sign(g), so gradients near zero may flip)."""
+    net = NetworkConfig(n_opponents=2, n_teammates=1, pool_opponents=True)  # every kind of head
+    batch = _transitions(jax.random.PRNGKey(1), 64, net.observation_size)
+    key = jax.random.PRNGKey(2)
+    agents = {dt: TD3(net, TD3Config(policy_delay=1, compute_dtype=dt)) for dt in ("float32", "bfloat16")}
+    state = agents["float32"].init(jax.random.PRNGKey(0))
+    programs = {dt: jax.jit(a.update).lower(state, batch, key).as_text() for dt, a in agents.items()}
+    assert "bf16" in programs["bfloat16"] and "bf16" not in programs["float32"]
+    assert "bf16" not in jax.jit(agents["bfloat16"].act).lower(state.actor, batch.obs).as_text()
+    ys = {dt: np.asarray(a.target(state, batch, key)) for dt, a in agents.items()}
+    assert ys["bfloat16"].dtype == np.float32
+    np.testing.assert_allclose(ys["bfloat16"], ys["float32"], rtol=0.05, atol=0.02)
+    new = {dt: jax.jit(a.update)(state, batch, key)[0] for dt, a in agents.items()}
+    kept = jax.tree.leaves((new["bfloat16"].critic, new["bfloat16"].actor, new["bfloat16"].critic_opt))
+    assert {x.dtype for x in kept if jnp.issubdtype(x.dtype, jnp.floating)} == {jnp.dtype(jnp.float32)}
+    for name in ("critic", "actor"):
+        steps = [np.concatenate([np.ravel(n - o) for n, o in zip(jax.tree.leaves(getattr(new[dt], name)),
+                                                                jax.tree.leaves(getattr(state, name)))])
+                 for dt in ("float32", "bfloat16")]
+        cos = steps[0] @ steps[1] / np.linalg.norm(steps[0]) / np.linalg.norm(steps[1])
+        assert cos > 0.8, (name, cos)  # 0.96 and 0.97 (2-core CPU); unrelated steps: about 0

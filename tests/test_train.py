@@ -105,6 +105,7 @@ def _tensorboard_scalars(logdir: str) -> dict[str, list[tuple[int, float]]]:
     (["lr_per_seed=1e-4,nan"], "lr_per_seed='1e-4,nan' is not allowed: comma-separated floats"),
     (["buffer_size=2147483648"], "buffer_size=2147483648 is not allowed: below 2**31 transitions per player"),
     (["features=paper"], "features='paper' is not allowed: one of ('v1', 'authors')"),
+    (["compute_dtype=float16"], "compute_dtype='float16' is not allowed: one of float32, bfloat16"),
     (["total_steps=100"], "total_steps=100 is not allowed: at least num_envs=1024"),
     (["num_envs=4000000"], "num_envs=4000000 is not allowed: at most buffer_size=2000000"),
     (["snapshot_fraction=0"], "snapshot_fraction=0.0 is not allowed: in (0, 1]"),

@@ -5,6 +5,8 @@ small MLP (32, 64); the outputs are concatenated and fed to (256, 256); leaky Re
 The actor ends in tanh with a last layer initialised in U(+-3e-3); critics feed the action into
 every head. With `pool_opponents` (the paper's 2v2 network) one head is shared by all opponents
 and followed by element-wise min and max, so the network is invariant to the opponents' order.
+`dtype` is the computation's dtype (flax's `dtype`): the parameters stay float32, and inputs and
+parameters are cast to it for every layer; the outputs come back as float32.
 """
 
 from __future__ import annotations
@@ -33,6 +35,9 @@ class NetworkConfig:
     pool_opponents: bool = False
     """Share one head across opponents and pool with min and max (the paper's 2v2 network)."""
     action_dim: int = 2
+    dtype: str = "float32"
+    """The layers' computation dtype: float32, or bfloat16 (mixed precision: float32 parameters,
+    bfloat16 products, float32 outputs)."""
 
     @property
     def observation_size(self) -> int:
@@ -43,6 +48,7 @@ class GroupedMLP(nn.Module):
     """G independent MLPs on x[..., G, in] (one batched einsum per layer)."""
 
     features: Sequence[int]
+    dtype: str = "float32"
 
     @nn.compact
     def __call__(self, x):
@@ -50,17 +56,19 @@ class GroupedMLP(nn.Module):
         for i, f in enumerate(self.features):
             w = self.param(f"kernel_{i}", nn.initializers.lecun_normal(batch_axis=(0,)), (groups, x.shape[-1], f))
             b = self.param(f"bias_{i}", nn.initializers.zeros, (groups, f))
+            x, w, b = (v.astype(self.dtype) for v in (x, w, b))
             x = _lrelu(jnp.einsum("...gi,gio->...go", x, w) + b)
         return x
 
 
 class SharedMLP(nn.Module):
     features: Sequence[int]
+    dtype: str = "float32"
 
     @nn.compact
     def __call__(self, x):
         for f in self.features:
-            x = _lrelu(nn.Dense(f)(x))
+            x = _lrelu(nn.Dense(f, dtype=self.dtype)(x))
         return x
 
 
@@ -83,20 +91,21 @@ class _Body(nn.Module):
     def __call__(self, obs, action=None):
         cfg = self.cfg
         own, opp, mates = _components(cfg, obs, action)
-        parts = [GroupedMLP(cfg.head_sizes, name="own_heads")(own).reshape(own.shape[:-2] + (-1,))]
+        dt = cfg.dtype
+        parts = [GroupedMLP(cfg.head_sizes, dt, name="own_heads")(own).reshape(own.shape[:-2] + (-1,))]
         if cfg.n_opponents:
             if cfg.pool_opponents:
-                h = SharedMLP(cfg.head_sizes, name="opponent_head")(opp)
+                h = SharedMLP(cfg.head_sizes, dt, name="opponent_head")(opp)
                 parts += [jnp.min(h, axis=-2), jnp.max(h, axis=-2)]
             else:
-                h = GroupedMLP(cfg.head_sizes, name="opponent_heads")(opp)
+                h = GroupedMLP(cfg.head_sizes, dt, name="opponent_heads")(opp)
                 parts.append(h.reshape(h.shape[:-2] + (-1,)))
         if cfg.n_teammates:
-            h = GroupedMLP(cfg.head_sizes, name="teammate_heads")(mates)
+            h = GroupedMLP(cfg.head_sizes, dt, name="teammate_heads")(mates)
             parts.append(h.reshape(h.shape[:-2] + (-1,)))
         x = jnp.concatenate(parts, axis=-1)
         for f in cfg.trunk_sizes:
-            x = _lrelu(nn.Dense(f)(x))
+            x = _lrelu(nn.Dense(f, dtype=dt)(x))
         return x
 
 
@@ -110,8 +119,9 @@ class Actor(nn.Module):
         x = _Body(self.cfg, name="body")(obs)
         init = nn.initializers.uniform(scale=6e-3)
         out = nn.Dense(self.cfg.action_dim, kernel_init=lambda k, s, d=jnp.float32: init(k, s, d) - 3e-3,
-                       bias_init=lambda k, s, d=jnp.float32: init(k, s, d) - 3e-3, name="out")(x)
-        return jnp.tanh(out)
+                       bias_init=lambda k, s, d=jnp.float32: init(k, s, d) - 3e-3, dtype=self.cfg.dtype,
+                       name="out")(x)
+        return jnp.tanh(out.astype(jnp.float32))
 
 
 class Critic(nn.Module):
@@ -122,7 +132,7 @@ class Critic(nn.Module):
     @nn.compact
     def __call__(self, obs, action):
         x = _Body(self.cfg, name="body")(obs, action)
-        return nn.Dense(1, name="out")(x)[..., 0]
+        return nn.Dense(1, dtype=self.cfg.dtype, name="out")(x)[..., 0].astype(jnp.float32)
 
 
 class TwinCritic(nn.Module):

@@ -18,6 +18,9 @@ import optax
 from mjx_soccer.agents.networks import Actor, Critic, NetworkConfig, TwinCritic, init_params
 
 
+COMPUTE_DTYPES = ("float32", "bfloat16")
+
+
 @dataclasses.dataclass(frozen=True, kw_only=True)
 class TD3Config:
     actor_lr: float = 1e-4
@@ -31,6 +34,10 @@ class TD3Config:
     flat_optimizer: bool = True
     """Run Adam on one flat vector per network (optax.flatten) instead of on every parameter array:
     the same arithmetic in fewer, larger kernels. False: one Adam state per parameter array."""
+    compute_dtype: str = "float32"
+    """The networks' computation dtype in the gradient updates (the target, the critic and actor
+    losses and their gradients): float32, or bfloat16 (mixed precision, as FastTD3's `amp`:
+    float32 parameters, optimiser states and losses). Acting and evaluation compute in float32."""
 
     def __post_init__(self):
         if self.policy_delay < 1:
@@ -39,6 +46,8 @@ class TD3Config:
             raise ValueError(f"tau={self.tau} is not allowed: in (0, 1]")
         if not 0.0 <= self.gamma <= 1.0:
             raise ValueError(f"gamma={self.gamma} is not allowed: in [0, 1]")
+        if self.compute_dtype not in COMPUTE_DTYPES:
+            raise ValueError(f"compute_dtype={self.compute_dtype!r} is not allowed: one of {', '.join(COMPUTE_DTYPES)}")
         for name in ("actor_lr", "critic_lr", "exploration_noise", "target_noise", "noise_clip"):
             v = getattr(self, name)
             if not (math.isfinite(v) and v >= 0):
@@ -77,7 +86,9 @@ class TD3:
         """axis_name: average gradients over this mapped axis (data-parallel devices) before
         every optimiser step, so that replicated parameters stay identical."""
         self.net, self.cfg, self.axis_name = net, cfg, axis_name
-        self.actor_net, self.critic_net, self.first_critic = Actor(net), TwinCritic(net), Critic(net)
+        self.actor_net = Actor(net)  # acting, in the policy's own dtype
+        learn = dataclasses.replace(net, dtype=cfg.compute_dtype)  # the updates' networks: the same parameters
+        self.learn_actor, self.critic_net, self.first_critic = Actor(learn), TwinCritic(learn), Critic(learn)
         # The learning rates live in the optimiser states (with_learning_rates sets them per seed).
         adam = optax.inject_hyperparams(optax.adam)
         wrap = optax.flatten if cfg.flat_optimizer else (lambda tx: tx)
@@ -118,7 +129,7 @@ class TD3:
 
     def smoothed_target_action(self, target_actor, next_obs, key):
         """pi'(s') + clip(N(0, target_noise), -noise_clip, noise_clip), clipped to [-1, 1]."""
-        a = self.act(target_actor, next_obs)
+        a = self.learn_actor.apply({"params": target_actor}, next_obs)
         eps = jnp.clip(self.cfg.target_noise * jax.random.normal(key, a.shape),
                        -self.cfg.noise_clip, self.cfg.noise_clip)
         return jnp.clip(a + eps, -1.0, 1.0)
@@ -155,7 +166,7 @@ class TD3:
         first = jax.tree.map(lambda x: x[0], state.critic["twins"])  # only Q_1 is needed
 
         def actor_loss(params):
-            a = self.act(params, batch.obs)
+            a = self.learn_actor.apply({"params": params}, batch.obs)
             return -jnp.mean(self.first_critic.apply({"params": first}, batch.obs, a))
 
         a_loss, g = jax.value_and_grad(actor_loss)(state.actor)
