@@ -45,6 +45,10 @@ class EvaluateConfig:
     slots: int = 16384
     """Parallel match slots per compiled call."""
     control_timestep: float = 0.05
+    physics_timestep: float = 0.005
+    """MuJoCo step of the matches (dm_control's 0.005 s). 1/120 (`physics_timestep=1/120`) also
+    passes the parity tests and played the 16-agent payoff 1.8x faster warm on an H200
+    (benchmarks/RESULTS.md, 2026-12-21)."""
     time_limit: float | None = None
     """Seconds per match (None: 30 s in 1v1, 45 s in 2v2)."""
 
@@ -56,6 +60,17 @@ class EvaluateConfig:
         require_positive(self, ("episodes", "slots"))
         require_seed(self)
         require_folder(self)
+        try:  # the arena's steps and time limit, before any source loads
+            self.env_config(features="v1")
+        except ValueError as e:
+            raise ConfigError(str(e)) from None
+
+    def env_config(self, features: str):
+        """The arena of this evaluation's matches, for agents trained with `features`."""
+        from mjx_soccer.env.config import EnvConfig
+        size = int(self.format[0])
+        return EnvConfig(home=size, away=size, control_timestep=self.control_timestep,
+                         physics_timestep=self.physics_timestep, time_limit=self.time_limit, features=features)
 
 
 def population(sources: list[str], cfg: EvaluateConfig):
@@ -126,7 +141,6 @@ def evaluate(sources: list[str], cfg: EvaluateConfig, log=print) -> dict:
     import jax
 
     from mjx_soccer.checkpoint import write_atomic, write_json
-    from mjx_soccer.env.config import EnvConfig
     from mjx_soccer.evaluation.match import Matches
     from mjx_soccer.evaluation.nash import nash_averaging
     from mjx_soccer.evaluation.selection import payoff_matrix
@@ -135,8 +149,7 @@ def evaluate(sources: list[str], cfg: EvaluateConfig, log=print) -> dict:
     params, net, names, teams, team_names, features = population(sources, cfg)
     size = int(cfg.format[0])
     try:
-        env_cfg = EnvConfig(home=size, away=size, control_timestep=cfg.control_timestep, time_limit=cfg.time_limit,
-                            features=features)
+        env_cfg = cfg.env_config(features)
         matches = Matches(env_cfg, net, net, slots=cfg.slots)
         from mjx_soccer.agents.policy import view_indices
         view_indices(net, 0, size, size - 1)
@@ -152,7 +165,7 @@ def evaluate(sources: list[str], cfg: EvaluateConfig, log=print) -> dict:
     metrics = competitor_metrics(teams, pairings) if pairings["pairs"] else [{} for _ in teams]
     rows = [{"name": team_names[c], "nash_rating": float(ratings[c]), "nash_mass": float(mixture[c]), **metrics[c]}
             for c in range(len(teams))]
-    report = {"format": cfg.format, "config": dataclasses.asdict(cfg), "sources": sources, "agents": names,
+    report = {"format": cfg.format, "config": dataclasses.asdict(cfg), "arena": dataclasses.asdict(env_cfg), "sources": sources, "agents": names,
               "competitors": team_names, "payoff": payoff.tolist(), "ratings": ratings.tolist(),
               "mixture": mixture.tolist(), "metrics": rows, "pairings": pairings,
               "wall_s": round(time.time() - t0, 2)}

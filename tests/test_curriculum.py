@@ -174,6 +174,7 @@ def test_evaluate_writes_payoffs_ratings_and_metrics(curriculum_run, tmp_path):
     assert a.shape == (3, 3) and np.allclose(a, -a.T)
     assert len(rep["pairings"]["pairs"]) == 3 and all(n == 4 for n in rep["pairings"]["episodes"])
     assert abs(sum(rep["mixture"]) - 1) < 1e-9
+    assert rep["arena"]["physics_timestep"] == 0.005 and rep["arena"]["home"] == rep["arena"]["away"] == 1
     agents = (out / "agents.csv").read_text().splitlines()
     assert len(agents) == 4 and "interception_10m" in agents[0] and "vel_to_ball" in agents[0]
     assert (out / "payoff.csv").read_text().count("\n") == 4
@@ -209,6 +210,8 @@ def test_evaluate_writes_payoffs_ratings_and_metrics(curriculum_run, tmp_path):
      f"out={__file__!r} is not allowed: a folder to write into (it is a file)"),
     (evaluate.main, ["shipped:1v1", "shipped:1v1", "out="], "out='' is not allowed: a folder to write into (not empty)"),
     (evaluate.main, ["shipped:1v1", "shipped:1v1", "seed=2147483648"], "seed=2147483648 is not allowed: an integer in [0, 2**31)"),
+    (evaluate.main, ["/no/such/file.msgpack", "physics_timestep=0.003"],
+     "control_timestep=0.05 is not allowed: a whole multiple of physics_timestep=0.003"),
     (select.main, ["/no/such/run", "seed=-1"], "seed=-1 is not allowed: an integer in [0, 2**31)"),
 ])
 def test_bad_input_exits_2_with_one_line(main, args, needle, capsys):
@@ -250,9 +253,12 @@ def test_shipped_agents_are_the_default_opponents():
 @pytest.mark.slow
 def test_shipped_agents_evaluate_without_training(tmp_path):
     out = tmp_path / "eval"
-    assert evaluate.main(["shipped:1v1", "shipped:1v1@0", "episodes=2", "slots=8", f"out={out}"]) == 0
+    assert evaluate.main(["shipped:1v1", "shipped:1v1@0", "episodes=2", "slots=8", f"out={out}",
+                          "physics_timestep=1/120"]) == 0  # in the coarser arena that passes parity
     rep = json.loads((out / "payoff.json").read_text())
     assert np.array(rep["payoff"]).shape == (2, 2) and rep["competitors"][0].startswith("shipped:1v1")
+    arena = rep["arena"]
+    assert (arena["physics_timestep"], arena["control_timestep"], arena["features"]) == (pytest.approx(1 / 120), 0.05, "v1")
 
 
 @pytest.mark.slow
