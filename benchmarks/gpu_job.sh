@@ -69,6 +69,8 @@
 #   payoffnext  issue 4: the payoff benchmark at 32,768 slots with the 1/120 s physics step, at 32,768
 #               without XLA's autotuning, and at 8,192 slots (payoffslots's first rows: RESULTS.md,
 #               2026-12-15, H100). About 5 minutes.
+#   payoffpair  issue 4: the payoff benchmark at 32,768 slots in the default arena and with the 1/120 s physics
+#               step, on the same card (payoffnext timed only the second on an H200). About 4 minutes.
 #   bestarena   issue 2: env_sps 2v2 and 1v1 at 65,536 matches on any card: the defaults against physics
 #               1/120 s (passes parity) and the arena before the fifteenth session's levers. About 3 minutes. Ran 2026-12-15 on an H100.
 #   arenaprofile  issue 2: benchmarks/env_profile.py --cost, 2v2 at 65,536 matches (stage by stage: time and XLA's bytes). About 4 minutes.
@@ -79,6 +81,15 @@
 #   taus        issue 3's learning per env step: 1v0 at the defaults, two seeds per run, tau 0.005
 #               (the default), 0.02 and 0.08, 3M steps each (README known limits: the target networks
 #               per env step). About 13 minutes.
+#   speed1v1    issue 3's 1v1 throughput after batch1v1 and seeds1v1 (2026-12-21, H200): the 1v1 profile
+#               split into its parts at 16 x 32,768, then chunks with the update products in bfloat16
+#               (compute_dtype), physics 1/120 s, both, both with 4 seeds, and 8,192 matches at
+#               65,536 x 16 (reuse 128 throughout). About 8 minutes.
+#   bf16train   issue 3: 1v0 with compute_dtype=bfloat16, 2 seeds, 3M steps (v1pair's 1v0 is the float32
+#               side). About 5 minutes.
+#   v1pair      issues 4, 6: the authors plan with features=v1 under /tmp/v1 (1v0 2 seeds 3M, its
+#               selection, 1v1 9M against it, its selection), so that authors and v1 1v1 face opponents
+#               selected the same way. About 12 minutes.
 #   batch1v1    issue 3's 1v1 throughput target (>= 100k env steps/s): the 1v1 training chunk at
 #               4,096 matches and the same reuse (128 samples per env step) in fewer, larger
 #               updates: 64 x 8,192 (the runs' setting, 47,000 env steps/s), 32 x 16,384, 16 x
@@ -204,6 +215,40 @@ $TR stage=2v2 opponent=shipped:1v1 control_timestep=0.1 updates_per_iter=32 tota
 [ "${SELECT:-1}" = 1 ] && select_run 2v2
 }
 
+speed1v1() {  # issue 3's 1v1 target after 2026-12-21 (H200: 57k env steps/s at 64 x 8,192, 68k at
+  # 16 x 32,768, 74k with 4 seeds; a fit put 77 % of the time in a part that does not depend on the
+  # update count): where the time goes in the 1v1 shape (--parts all: collection, critic and actor
+  # steps), then the chunk with the networks' update products in bfloat16 (compute_dtype), with
+  # the 1/120 s physics step (collection), with both, with both and 4 seeds, and at 8,192 matches
+  # (65,536 x 16): reuse 128 throughout
+local P="python3 benchmarks/train_profile.py --stage 1v1 --iters 5 --json $J/speed1v1.jsonl"
+step "train_profile 1v1 4,096 x (32,768 x 16): parts; then chunks with bf16, 1/120 s, both, both x 4 seeds, 8,192 x (65,536 x 16)"
+{ $P --num-envs 4096 --batch-size 32768 --updates 16 --parts all
+  $P --num-envs 4096 --batch-size 8192 --updates 64 --parts chunk --set compute_dtype=bfloat16
+  $P --num-envs 4096 --batch-size 32768 --updates 16 --parts chunk --set compute_dtype=bfloat16
+  $P --num-envs 4096 --batch-size 32768 --updates 16 --parts chunk --set physics_timestep=1/120
+  $P --num-envs 4096 --batch-size 32768 --updates 16 --parts chunk --set compute_dtype=bfloat16 --set physics_timestep=1/120
+  $P --num-envs 4096 --batch-size 32768 --updates 16 --num-seeds 4 --parts chunk --set compute_dtype=bfloat16 --set physics_timestep=1/120
+  $P --num-envs 8192 --batch-size 65536 --updates 16 --parts chunk --set compute_dtype=bfloat16 --set physics_timestep=1/120
+} 2>&1 | quiet >> "$J/profile.log"
+}
+
+bf16train() {  # issue 3: does 1v0 learn as well with the update products in bfloat16? The v1pair
+  # plan's 1v0 shape (2 seeds, 3M steps, the defaults otherwise); run v1pair first for the float32 side
+step "1v0 defaults with compute_dtype=bfloat16, 2 seeds, 3M steps"
+$T1 num_seeds=2 compute_dtype=bfloat16 total_steps=3000000 run_dir=/tmp/bf16/1v0 2>&1 \
+  | quiet >> "$J/curriculum.log"
+}
+
+v1pair() {  # issues 4, 6: the authors plan with features=v1 (2026-12-21, H200: authors 1v0 at 100 % and
+  # 99.6 % after 3M steps, then 1v1 at 65 % after 8.1M against that 100 % agent; the v1 1v1 run's
+  # 76 % was against a 70 % one), so that both 1v1 runs face a 1v0 agent selected the same way
+step "curriculum 1v0 -> 1v1 with features=v1 under /tmp/v1 (the authors plan's shapes)"
+python3 -m mjx_soccer.curriculum root=/tmp/v1 stages=1v0,1v1 features=v1 eval_every=1000000 $SEL \
+  1v0.num_seeds=2 1v0.total_steps=3000000 1v0.snapshot_every=40000 1v1.num_envs=4096 1v1.batch_size=8192 \
+  1v1.updates_per_iter=64 1v1.total_steps=9000000 1v1.snapshot_every=80000 2>&1 | quiet >> "$J/curriculum.log"
+}
+
 authors() {  # issues 4, 6: features=authors (2026-12-18: the authors' wrapper's distances over the field's
   # diagonal, kickable within 1.05-1.35 m instead of 1.5-1.8 m, its sigmoid feature and angles) through
   # 1v0 -> select -> 1v1 -> select, shaped as repro's v1 runs (1v0: 2 seeds, 3M steps: 65.8-99.8 %
@@ -311,6 +356,12 @@ payoffnext() {  # issue 4's payoff target after payoffslots's first H100 rows (2
   # the 1v1 arena on the H100; predicted about 63 s), no autotuning of the dots, and 8,192 slots
 local pool; pool=$(payoff_pool)
 payoff $pool 32768 "" --set=physics_timestep=1/120; payoff $pool 32768 --xla_gpu_autotune_level=0; payoff $pool 8192
+}
+
+payoffpair() {  # issue 4: the default arena and the 1/120 s one on the same card (2026-12-21, H200: 53.9 s
+  # at 1/120 s; the default at 32,768 slots was not timed on that card), both with XLA's autotuning
+local pool; pool=$(payoff_pool)
+payoff $pool 32768; payoff $pool 32768 "" --set=physics_timestep=1/120
 }
 
 bestarena() {  # issue 2's targets count the best batch size and any physics step that passes parity:
@@ -466,8 +517,12 @@ case "$PLAN" in
   arenaprofile) arenaprofile ;;
   bestarena) bestarena ;;
   payoffnext) payoffnext ;;
+  payoffpair) payoffpair ;;
   payoffslots) payoffslots ;;
   authors) authors ;;
+  speed1v1) speed1v1 ;;
+  bf16train) bf16train ;;
+  v1pair) v1pair ;;
   select1v1) select_run 1v1 ;;
   select2v2) select_run 2v2 ;;
   learn) profile; learn256; payoff /tmp/cur/r256/snapshots; learn64; profile_more ;;

@@ -24,7 +24,7 @@ collect() {  # the job's logs and every stage's small files, as one $OUT/job.tgz
   # tool returns at most 8 files): logs, the GIF, curriculum.json, each stage's config, metrics,
   # TensorBoard events, selection, selected agent and final policy (no checkpoints or snapshots)
   tar czf "$OUT/.job.tgz" --ignore-failed-read -C /tmp $(cd /tmp && ls job/*.log job/*.jsonl 2>/dev/null) job/video \
-    $(cd /tmp && ls -d {cur,authors}/curriculum.json {cur,authors}/*/{config.json,layout.json,metrics.jsonl,sessions.jsonl,selection.json,selected.msgpack,final_policy.msgpack,tensorboard} 2>/dev/null) \
+    $(cd /tmp && ls -d {cur,authors,v1,bf16}/curriculum.json {cur,authors,v1,bf16}/*/{config.json,layout.json,metrics.jsonl,sessions.jsonl,selection.json,selected.msgpack,final_policy.msgpack,tensorboard} 2>/dev/null) \
     2>/dev/null
   mv "$OUT/.job.tgz" "$OUT/job.tgz"
   return 0
