@@ -234,10 +234,11 @@ step "train_profile 1v1 4,096 x (32,768 x 16): parts; then chunks with bf16, 1/1
 }
 
 bf16train() {  # issue 3: does 1v0 learn as well with the update products in bfloat16? The v1pair
-  # plan's 1v0 shape (2 seeds, 3M steps, the defaults otherwise); run v1pair first for the float32 side
+  # plan's 1v0 shape (2 seeds, 3M steps, snapshots every 40k, the defaults otherwise); run v1pair
+  # first for the float32 side
 step "1v0 defaults with compute_dtype=bfloat16, 2 seeds, 3M steps"
-$T1 num_seeds=2 compute_dtype=bfloat16 total_steps=3000000 run_dir=/tmp/bf16/1v0 2>&1 \
-  | quiet >> "$J/curriculum.log"
+python3 -m mjx_soccer.train stage=1v0 eval_every=1000000 snapshot_every=40000 num_seeds=2 compute_dtype=bfloat16 \
+  total_steps=3000000 run_dir=/tmp/bf16/1v0 2>&1 | quiet >> "$J/curriculum.log"
 }
 
 v1pair() {  # issues 4, 6: the authors plan with features=v1 (2026-12-21, H200: authors 1v0 at 100 % and
@@ -444,8 +445,8 @@ $T1 num_seeds=3 total_steps=5000000 run_dir=/tmp/cur/r256 2>&1 | quiet >> "$J/cu
 
 learn64() {  # the same at 4,096 matches and reuse 64
 step "1v0 at 4,096 matches, 32 x 8,192 (reuse 64), 2 seeds, 16M steps"
-$T1 num_seeds=2 num_envs=4096 batch_size=8192 updates_per_iter=32 total_steps=16000000 eval_every=2000000 \
-  run_dir=/tmp/cur/r64 2>&1 | quiet >> "$J/curriculum.log"
+python3 -m mjx_soccer.train stage=1v0 eval_every=2000000 snapshot_every=80000 num_seeds=2 num_envs=4096 \
+  batch_size=8192 updates_per_iter=32 total_steps=16000000 run_dir=/tmp/cur/r64 2>&1 | quiet >> "$J/curriculum.log"
 }
 
 CMDBUF="--xla_gpu_enable_command_buffer=FUSION,CUBLAS,CUBLASLT,CUSTOM_CALL,CUDNN,WHILE,CONDITIONAL"

@@ -6,7 +6,8 @@ The actor ends in tanh with a last layer initialised in U(+-3e-3); critics feed 
 every head. With `pool_opponents` (the paper's 2v2 network) one head is shared by all opponents
 and followed by element-wise min and max, so the network is invariant to the opponents' order.
 `dtype` is the computation's dtype (flax's `dtype`): the parameters stay float32, and inputs and
-parameters are cast to it for every layer; the outputs come back as float32.
+parameters are cast to it for every layer but the output layers, which compute in float32 (a
+bfloat16 Q of 60 would be rounded to steps of 0.25, coarser than the dense reward's terms).
 """
 
 from __future__ import annotations
@@ -37,7 +38,7 @@ class NetworkConfig:
     action_dim: int = 2
     dtype: str = "float32"
     """The layers' computation dtype: float32, or bfloat16 (mixed precision: float32 parameters,
-    bfloat16 products, float32 outputs)."""
+    bfloat16 products in the heads and trunk, float32 output layers)."""
 
     @property
     def observation_size(self) -> int:
@@ -119,9 +120,8 @@ class Actor(nn.Module):
         x = _Body(self.cfg, name="body")(obs)
         init = nn.initializers.uniform(scale=6e-3)
         out = nn.Dense(self.cfg.action_dim, kernel_init=lambda k, s, d=jnp.float32: init(k, s, d) - 3e-3,
-                       bias_init=lambda k, s, d=jnp.float32: init(k, s, d) - 3e-3, dtype=self.cfg.dtype,
-                       name="out")(x)
-        return jnp.tanh(out.astype(jnp.float32))
+                       bias_init=lambda k, s, d=jnp.float32: init(k, s, d) - 3e-3, name="out")(x.astype(jnp.float32))
+        return jnp.tanh(out)
 
 
 class Critic(nn.Module):
@@ -132,7 +132,7 @@ class Critic(nn.Module):
     @nn.compact
     def __call__(self, obs, action):
         x = _Body(self.cfg, name="body")(obs, action)
-        return nn.Dense(1, dtype=self.cfg.dtype, name="out")(x)[..., 0].astype(jnp.float32)
+        return nn.Dense(1, name="out")(x.astype(jnp.float32))[..., 0]
 
 
 class TwinCritic(nn.Module):
