@@ -116,7 +116,7 @@ class TrainConfig:
     session); false runs Adam per parameter array, as runs before it."""
     compute_dtype: str = TD3Config.compute_dtype
     """The networks' computation dtype in the gradient updates: float32, or bfloat16 (mixed
-    precision, as FastTD3's `amp`: float32 parameters, optimiser states and losses; acting,
+    precision, as FastTD3's `amp`: float32 parameters, optimiser states, losses and output layers; acting,
     evaluation and saved policies stay float32)."""
     head_sizes: tuple[int, ...] = (32, 64)
     trunk_sizes: tuple[int, ...] = (256, 256)

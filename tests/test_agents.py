@@ -262,8 +262,8 @@ def test_bfloat16_updates_compute_in_bfloat16_and_step_as_float32():
     learn = agents["bfloat16"]
     q = learn.critic_net.apply({"params": _constant(state.critic, [60.03, 60.03])}, batch.obs, batch.action)
     np.testing.assert_allclose(np.asarray(q), 60.03, rtol=1e-7)
-    a = learn.learn_actor.apply({"params": _constant(state.actor, [0.3, -0.7])}, batch.obs)
-    np.testing.assert_allclose(np.asarray(a), np.tanh(np.float32([0.3, -0.7]))[None].repeat(64, 0), rtol=1e-6)
+    acts = learn.learn_actor.apply({"params": _constant(state.actor, [0.3, -0.7])}, batch.obs)
+    np.testing.assert_allclose(np.asarray(acts), np.tanh(np.float32([0.3, -0.7]))[None].repeat(64, 0), rtol=1e-6)
     ys = {dt: np.asarray(a.target(state, batch, key)) for dt, a in agents.items()}
     assert ys["bfloat16"].dtype == np.float32
     np.testing.assert_allclose(ys["bfloat16"], ys["float32"], rtol=0.05, atol=0.02)

@@ -37,7 +37,8 @@ class TD3Config:
     compute_dtype: str = "float32"
     """The networks' computation dtype in the gradient updates (the target, the critic and actor
     losses and their gradients): float32, or bfloat16 (mixed precision, as FastTD3's `amp`:
-    float32 parameters, optimiser states and losses). Acting and evaluation compute in float32."""
+    float32 parameters, optimiser states, losses and output layers). Acting and evaluation compute
+    in float32."""
 
     def __post_init__(self):
         if self.policy_delay < 1:
