@@ -85,6 +85,8 @@
 #               split into its parts at 16 x 32,768, then chunks with the update products in bfloat16
 #               (compute_dtype), physics 1/120 s, both, both with 4 seeds, and 8,192 matches at
 #               65,536 x 16 (reuse 128 throughout). About 8 minutes.
+#   twoseeds1v1 issue 4's 1v1 target: 1v1 against shipped:1v0 with 2 seeds in one program, 9M steps each,
+#               then the selection over both seeds' snapshots. About 9 minutes.
 #   bf16train   issue 3: 1v0 with compute_dtype=bfloat16, 2 seeds, 3M steps (v1pair's 1v0 is the float32
 #               side). About 5 minutes.
 #   v1pair      issues 4, 6: the authors plan with features=v1 under /tmp/v1 (1v0 2 seeds 3M, its
@@ -278,6 +280,15 @@ step "1v1 against shipped:1v0 (4,096 matches, 64 x 8,192, $s1 steps), then its s
 $TR stage=1v1 opponent=shipped:1v0 updates_per_iter=64 total_steps=$s1 run_dir=/tmp/cur/1v1 ${FAST:-} \
   2>&1 | quiet >> "$J/curriculum.log"
 [ "${SELECT:-1}" = 1 ] && select_run 1v1
+}
+
+twoseeds1v1() {  # issue 4's 1v1 target (>= 82.5 % in <= 10 minutes) with two seeds in one program: 9M
+  # steps each against shipped:1v0 (one seed: 76 % at 8.1M, 75 % at 9M, ninth session, H100), then the
+  # selection over both seeds' snapshots; 2 seeds ran 67k env steps/s together (2026-12-21, H200)
+step "1v1 against shipped:1v0, 2 seeds (4,096 matches each, 64 x 8,192, 9M steps each), then its selection"
+$TR stage=1v1 opponent=shipped:1v0 updates_per_iter=64 num_seeds=2 total_steps=9000000 run_dir=/tmp/cur/1v1s2 \
+  2>&1 | quiet >> "$J/curriculum.log"
+[ "${SELECT:-1}" = 1 ] && select_run 1v1s2
 }
 
 batch1v1() {
@@ -522,6 +533,7 @@ case "$PLAN" in
   payoffslots) payoffslots ;;
   authors) authors ;;
   speed1v1) speed1v1 ;;
+  twoseeds1v1) twoseeds1v1 ;;
   bf16train) bf16train ;;
   v1pair) v1pair ;;
   select1v1) select_run 1v1 ;;
