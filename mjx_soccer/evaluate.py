@@ -47,7 +47,7 @@ class EvaluateConfig:
     control_timestep: float = 0.05
     physics_timestep: float = 0.005
     """MuJoCo step of the matches (dm_control's 0.005 s). 1/120 (`physics_timestep=1/120`) also
-    passes the parity tests and played the 16-agent payoff 1.8x faster warm on an H200
+    passes the parity tests; a 16-agent payoff in it took 53.9 s with compilation on an H200
     (benchmarks/RESULTS.md, 2026-12-21)."""
     time_limit: float | None = None
     """Seconds per match (None: 30 s in 1v1, 45 s in 2v2)."""
