@@ -105,14 +105,16 @@ def test_every_benchmark_runs_at_tiny_sizes(capsys, tmp_path):
     capsys.readouterr()
     assert env_profile.main(["--scenario", "1v0", "--batch", "4", "--iters", "2", "--repeats", "1", "--cost"]) == 0
     out, cost = capsys.readouterr().out.split("XLA's cost analysis")
-    # Each stage's row (us per physics step per 1k matches, a difference of two timings: at this
-    # size any one of them may come out negative), then the whole physics step, which may not.
+    # Each stage's row and their sum (us per physics step per 1k matches, differences of timings:
+    # at this size, on a loaded machine, any of them may come out negative (CI, 2026-12-21: the
+    # sum at -376,759 while another test process shared the two cores), so only finite), then
+    # env.step's rate, a count over a time, which cannot.
     names = {name for name, _ in env_profile.stages(EnvConfig())}
     stages = {line.rsplit(None, 2)[0].strip(): line.split() for line in out.splitlines()
               if line.strip().startswith(tuple(names))}
     assert set(stages) == names, out
     assert all(np.isfinite(_number(row[-2])) for row in stages.values()), out
-    assert _number(out.split("one physics step (sum)")[1].split()[0]) > 0, out
+    assert np.isfinite(_number(out.split("one physics step (sum)")[1].split()[0])), out
     assert _number(out.split("env.step match-steps/s")[1].split()[0]) > 0
     # --cost: XLA's bytes per match of each stage, and of the whole step, which holds the state
     kb = {line.rsplit(None, 3)[0].strip(): _number(line.split()[-3]) for line in cost.splitlines()
