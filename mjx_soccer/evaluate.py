@@ -147,12 +147,11 @@ def evaluate(sources: list[str], cfg: EvaluateConfig, log=print) -> dict:
 
     t0 = time.time()
     params, net, names, teams, team_names, features = population(sources, cfg)
-    size = int(cfg.format[0])
     try:
         env_cfg = cfg.env_config(features)
         matches = Matches(env_cfg, net, net, slots=cfg.slots)
         from mjx_soccer.agents.policy import view_indices
-        view_indices(net, 0, size, size - 1)
+        view_indices(net, 0, env_cfg.away, env_cfg.home - 1)  # a home player's opponents and teammates
     except ValueError as e:
         raise ConfigError(str(e)) from None
     if len(team_names) < 2:
