@@ -219,17 +219,19 @@ $TR stage=2v2 opponent=shipped:1v1 control_timestep=0.1 updates_per_iter=32 tota
 
 speed1v1() {  # issue 3's 1v1 target after 2026-12-21 (H200: 57k env steps/s at 64 x 8,192, 68k at
   # 16 x 32,768, 74k with 4 seeds; a fit put 77 % of the time in a part that does not depend on the
-  # update count): where the time goes in the 1v1 shape (--parts all: collection, critic and actor
-  # steps), then the chunk with the networks' update products in bfloat16 (compute_dtype), with
-  # the 1/120 s physics step (collection), with both, and with both and 4 seeds: reuse 128
-  # throughout (bf16 at 64 x 8,192 and 8,192 matches were dropped on 2026-12-22 to fit a shorter budget)
+  # update count): the chunk with the networks' update products in bfloat16 (compute_dtype) and
+  # the 1/120 s physics step (collection) first, as it decides, then its float32 0.005 s baseline,
+  # each lever alone, both with 4 seeds, and last where the time goes (--parts all: collection,
+  # critic and actor steps): reuse 128 throughout (bf16 at 64 x 8,192 and 8,192 matches were
+  # dropped on 2026-12-22 to fit a shorter budget)
 local P="python3 benchmarks/train_profile.py --stage 1v1 --iters 5 --json $J/speed1v1.jsonl"
-step "train_profile 1v1 4,096 x (32,768 x 16): parts; then chunks with bf16, 1/120 s, both, both x 4 seeds"
-{ $P --num-envs 4096 --batch-size 32768 --updates 16 --parts all
+step "train_profile 1v1 4,096 x (32,768 x 16) chunks: bf16 and 1/120 s, neither, bf16, 1/120 s, both x 4 seeds; then the parts"
+{ $P --num-envs 4096 --batch-size 32768 --updates 16 --parts chunk --set compute_dtype=bfloat16 --set physics_timestep=1/120
+  $P --num-envs 4096 --batch-size 32768 --updates 16 --parts chunk
   $P --num-envs 4096 --batch-size 32768 --updates 16 --parts chunk --set compute_dtype=bfloat16
   $P --num-envs 4096 --batch-size 32768 --updates 16 --parts chunk --set physics_timestep=1/120
-  $P --num-envs 4096 --batch-size 32768 --updates 16 --parts chunk --set compute_dtype=bfloat16 --set physics_timestep=1/120
   $P --num-envs 4096 --batch-size 32768 --updates 16 --num-seeds 4 --parts chunk --set compute_dtype=bfloat16 --set physics_timestep=1/120
+  $P --num-envs 4096 --batch-size 32768 --updates 16 --parts all
 } 2>&1 | quiet >> "$J/profile.log"
 }
 
