@@ -81,10 +81,12 @@
 #   taus        issue 3's learning per env step: 1v0 at the defaults, two seeds per run, tau 0.005
 #               (the default), 0.02 and 0.08, 3M steps each (README known limits: the target networks
 #               per env step). About 13 minutes.
-#   speed1v1    issue 3's 1v1 throughput after batch1v1 and seeds1v1 (2026-12-21, H200): the 1v1 profile
-#               split into its parts at 16 x 32,768, then chunks with the update products in bfloat16
-#               (compute_dtype), physics 1/120 s, both, both with 4 seeds, and 8,192 matches at
-#               65,536 x 16 (reuse 128 throughout). About 8 minutes.
+#   speed1v1    issue 3's 1v1 throughput after batch1v1 and seeds1v1 (2026-12-21, H200): chunks at
+#               16 x 32,768 with the update products in bfloat16 (compute_dtype) and physics 1/120 s
+#               first, then neither, each alone, both with 4 seeds, and last the profile split into
+#               its parts (reuse 128 throughout). About 7 minutes.
+#   fast1v1     issues 3, 4: 1v1 against shipped:1v0 in speed1v1's first shape (bf16, 1/120 s,
+#               16 x 32,768), 16M steps as target1v1, then its selection. About 6-8 minutes.
 #   twoseeds1v1 issue 4's 1v1 target: 1v1 against shipped:1v0 with 2 seeds in one program, 9M steps each,
 #               then the selection over both seeds' snapshots. About 9 minutes.
 #   bf16train   issue 3: 1v0 with compute_dtype=bfloat16, 2 seeds, 3M steps (v1pair's 1v0 is the float32
@@ -280,6 +282,17 @@ step "1v1 against shipped:1v0 (4,096 matches, 64 x 8,192, $s1 steps), then its s
 $TR stage=1v1 opponent=shipped:1v0 updates_per_iter=64 total_steps=$s1 run_dir=/tmp/cur/1v1 ${FAST:-} \
   2>&1 | quiet >> "$J/curriculum.log"
 [ "${SELECT:-1}" = 1 ] && select_run 1v1
+}
+
+fast1v1() {  # issues 3, 4: 1v1 in speed1v1's deciding shape (bf16 updates, 1/120 s physics, 16 x 32,768,
+  # reuse 128) against shipped:1v0, 16M steps as target1v1, then its selection; run it after
+  # speed1v1 and target1v1 (the float32 runs' shape) to see whether it learns as well. Its
+  # evaluations play in the 1/120 s arena it trains in (TrainConfig has no eval_physics_timestep yet)
+step "1v1 against shipped:1v0 with bf16 and 1/120 s at 4,096 x (32,768 x 16), 16M steps, then its selection"
+python3 -m mjx_soccer.train stage=1v1 opponent=shipped:1v0 eval_every=2000000 snapshot_every=80000 num_envs=4096 \
+  batch_size=32768 updates_per_iter=16 compute_dtype=bfloat16 physics_timestep=1/120 total_steps=16000000 \
+  run_dir=/tmp/cur/fast1v1 2>&1 | quiet >> "$J/curriculum.log"
+[ "${SELECT:-1}" = 1 ] && select_run fast1v1
 }
 
 twoseeds1v1() {  # issue 4's 1v1 target (>= 82.5 % in <= 10 minutes) with two seeds in one program: 9M
@@ -534,6 +547,7 @@ case "$PLAN" in
   authors) authors ;;
   speed1v1) speed1v1 ;;
   twoseeds1v1) twoseeds1v1 ;;
+  fast1v1) fast1v1 ;;
   bf16train) bf16train ;;
   v1pair) v1pair ;;
   select1v1) select_run 1v1 ;;
