@@ -105,7 +105,8 @@ export PYTHONPATH=/tmp/site:$PWD PYTHONUNBUFFERED=1
 step() { echo "[$(date +%T)] $*" >> "$J/steps.log"; }
 quiet() { grep -v -e "Failed to import warp" -e "Failed to import mujoco_warp" -e "^$" ; }  # MJX's notes on MuJoCo Warp
 SEL="task_episodes=1000 payoff_episodes=500 max_finalists=4 slots=32768"  # every plan's selections
-TR="python3 -m mjx_soccer.train eval_every=2000000 snapshot_every=80000 num_envs=4096 batch_size=8192"  # target2v2, target1v1
+TR0="python3 -m mjx_soccer.train eval_every=2000000 snapshot_every=80000 num_envs=4096"  # the long runs' settings
+TR="$TR0 batch_size=8192"  # target2v2, target1v1, twoseeds1v1, startup; fast1v1 gives $TR0 its own batch size
 
 throughput() {
 step "train_sps 1v0 defaults; 1v1 4096 x 8192 x 32"
@@ -226,14 +227,14 @@ speed1v1() {  # issue 3's 1v1 target after 2026-12-21 (H200: 57k env steps/s at 
   # each lever alone, both with 4 seeds, and last where the time goes (--parts all: collection,
   # critic and actor steps): reuse 128 throughout (bf16 at 64 x 8,192 and 8,192 matches were
   # dropped on 2026-12-22 to fit a shorter budget)
-local P="python3 benchmarks/train_profile.py --stage 1v1 --iters 5 --json $J/speed1v1.jsonl"
+local P="python3 benchmarks/train_profile.py --stage 1v1 --num-envs 4096 --batch-size 32768 --updates 16 --iters 5 --json $J/speed1v1.jsonl"
 step "train_profile 1v1 4,096 x (32,768 x 16) chunks: bf16 and 1/120 s, neither, bf16, 1/120 s, both x 4 seeds; then the parts"
-{ $P --num-envs 4096 --batch-size 32768 --updates 16 --parts chunk --set compute_dtype=bfloat16 --set physics_timestep=1/120
-  $P --num-envs 4096 --batch-size 32768 --updates 16 --parts chunk
-  $P --num-envs 4096 --batch-size 32768 --updates 16 --parts chunk --set compute_dtype=bfloat16
-  $P --num-envs 4096 --batch-size 32768 --updates 16 --parts chunk --set physics_timestep=1/120
-  $P --num-envs 4096 --batch-size 32768 --updates 16 --num-seeds 4 --parts chunk --set compute_dtype=bfloat16 --set physics_timestep=1/120
-  $P --num-envs 4096 --batch-size 32768 --updates 16 --parts all
+{ $P --parts chunk --set compute_dtype=bfloat16 --set physics_timestep=1/120
+  $P --parts chunk
+  $P --parts chunk --set compute_dtype=bfloat16
+  $P --parts chunk --set physics_timestep=1/120
+  $P --num-seeds 4 --parts chunk --set compute_dtype=bfloat16 --set physics_timestep=1/120
+  $P --parts all
 } 2>&1 | quiet >> "$J/profile.log"
 }
 
@@ -289,9 +290,8 @@ fast1v1() {  # issues 3, 4: 1v1 in speed1v1's deciding shape (bf16 updates, 1/12
   # speed1v1 and target1v1 (the float32 runs' shape) to see whether it learns as well. Its
   # evaluations play in the 1/120 s arena it trains in (TrainConfig has no eval_physics_timestep yet)
 step "1v1 against shipped:1v0 with bf16 and 1/120 s at 4,096 x (32,768 x 16), 16M steps, then its selection"
-python3 -m mjx_soccer.train stage=1v1 opponent=shipped:1v0 eval_every=2000000 snapshot_every=80000 num_envs=4096 \
-  batch_size=32768 updates_per_iter=16 compute_dtype=bfloat16 physics_timestep=1/120 total_steps=16000000 \
-  run_dir=/tmp/cur/fast1v1 2>&1 | quiet >> "$J/curriculum.log"
+$TR0 stage=1v1 opponent=shipped:1v0 batch_size=32768 updates_per_iter=16 compute_dtype=bfloat16 \
+  physics_timestep=1/120 total_steps=16000000 run_dir=/tmp/cur/fast1v1 2>&1 | quiet >> "$J/curriculum.log"
 [ "${SELECT:-1}" = 1 ] && select_run fast1v1
 }
 
