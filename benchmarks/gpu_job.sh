@@ -86,7 +86,8 @@
 #               first, then neither, each alone, both with 4 seeds, and last the profile split into
 #               its parts (reuse 128 throughout). About 7 minutes.
 #   fast1v1     issues 3, 4: 1v1 against shipped:1v0 in speed1v1's first shape (bf16, 1/120 s,
-#               16 x 32,768), 16M steps as target1v1, then its selection. About 6-8 minutes.
+#               16 x 32,768), 16M steps as target1v1, then its selection; both play their matches
+#               in the 0.005 s arena (eval_physics_timestep). About 6-8 minutes.
 #   twoseeds1v1 issue 4's 1v1 target: 1v1 against shipped:1v0 with 2 seeds in one program, 9M steps each,
 #               then the selection over both seeds' snapshots. About 9 minutes.
 #   bf16train   issue 3: 1v0 with compute_dtype=bfloat16, 2 seeds, 3M steps (v1pair's 1v0 is the float32
@@ -288,10 +289,10 @@ $TR stage=1v1 opponent=shipped:1v0 updates_per_iter=64 total_steps=$s1 run_dir=/
 fast1v1() {  # issues 3, 4: 1v1 in speed1v1's deciding shape (bf16 updates, 1/120 s physics, 16 x 32,768,
   # reuse 128) against shipped:1v0, 16M steps as target1v1, then its selection; run it after
   # speed1v1 and target1v1 (the float32 runs' shape) to see whether it learns as well. Its
-  # evaluations play in the 1/120 s arena it trains in (TrainConfig has no eval_physics_timestep yet)
+  # evaluations and selection play in dm_control's 0.005 s arena (eval_physics_timestep)
 step "1v1 against shipped:1v0 with bf16 and 1/120 s at 4,096 x (32,768 x 16), 16M steps, then its selection"
 $TR0 stage=1v1 opponent=shipped:1v0 batch_size=32768 updates_per_iter=16 compute_dtype=bfloat16 \
-  physics_timestep=1/120 total_steps=16000000 run_dir=/tmp/cur/fast1v1 2>&1 | quiet >> "$J/curriculum.log"
+  physics_timestep=1/120 eval_physics_timestep=0.005 total_steps=16000000 run_dir=/tmp/cur/fast1v1 2>&1 | quiet >> "$J/curriculum.log"
 [ "${SELECT:-1}" = 1 ] && select_run fast1v1
 }
 

@@ -12,6 +12,7 @@ import fractions
 import json
 import math
 import os
+import re
 import types
 import typing
 
@@ -140,6 +141,9 @@ class TrainConfig:
     time_limit: float | None = None
     eval_control_timestep: float = 0.05
     """Control step of evaluations (the paper's HCT trains at 0.1 s and evaluates at 0.05 s)."""
+    eval_physics_timestep: float | None = None
+    """Physics step of evaluations and of the selection's matches (None: physics_timestep), so that a
+    run trained in the coarser 1/120 s arena is measured in dm_control's 0.005 s one."""
     opponent: str = ""
     """Frozen opponent of 1v1 and 2v2: a run directory (its selected agent or team) or a policy
     file, FILE@I for agent I of a file with several."""
@@ -203,9 +207,11 @@ class TrainConfig:
         except ValueError as e:
             raise ConfigError(str(e)) from None
         try:
-            self.env_config(control_timestep=self.eval_control_timestep)
-        except ValueError as e:  # EnvConfig names it control_timestep
-            raise ConfigError(str(e).replace("control_timestep=", "eval_control_timestep=", 1)) from None
+            self.eval_env_config()
+        except ValueError as e:  # EnvConfig names them control_timestep and physics_timestep
+            own = ("control", "physics") if self.eval_physics_timestep is not None else ("control",)
+            raise ConfigError(re.sub(r"\b(control|physics)_timestep=",
+                                     lambda m: ("eval_" if m[1] in own else "") + m[0], str(e))) from None
 
     # Derived.
     @property
@@ -219,6 +225,12 @@ class TrainConfig:
                       time_limit=self.time_limit, unroll_solver=self.unroll_solver,
                       block_mass=self.block_mass, features=self.features)
         return EnvConfig(**(values | changes))
+
+    def eval_env_config(self) -> EnvConfig:
+        """The arena of the run's evaluations and selection: eval_control_timestep and
+        eval_physics_timestep (the training physics step when None)."""
+        physics = self.physics_timestep if self.eval_physics_timestep is None else self.eval_physics_timestep
+        return self.env_config(control_timestep=self.eval_control_timestep, physics_timestep=physics)
 
     def td3_config(self) -> TD3Config:
         return TD3Config(actor_lr=self.actor_lr, critic_lr=self.critic_lr, gamma=self.gamma, tau=self.tau,

@@ -92,7 +92,11 @@ def _tensorboard_scalars(logdir: str) -> dict[str, list[tuple[int, float]]]:
     (["ls_iterations=0"], "ls_iterations=0 is not allowed: a positive integer"),
     (["preset=smoke", "n_step=600"], "n_step=600 is not allowed: at most buffer_size / num_envs = 512"),
     (["head_sizes="], "head_sizes=() is not allowed: one or more positive layer sizes"),
-    (["eval_control_timestep=0.033"], "eval_control_timestep=0.033 is not allowed: a whole multiple"),
+    (["eval_control_timestep=0.033"], "eval_control_timestep=0.033 is not allowed: a whole multiple of physics_timestep=0.005"),
+    (["eval_physics_timestep=0.003"],
+     "eval_control_timestep=0.05 is not allowed: a whole multiple of eval_physics_timestep=0.003"),
+    (["eval_physics_timestep=0"], "eval_physics_timestep=0.0 is not allowed: a positive number of seconds"),
+    (["eval_physics_timestep=fine"], "eval_physics_timestep='fine' is not allowed: a finite number or a fraction"),
     (["opponent=shipped:1v0"], "opponent='shipped:1v0' is not allowed in stage=1v0: it has no opponent"),
     (["num_envs=abc", "num_envs=8"], "num_envs is given twice (num_envs='abc', num_envs='8')"),
     (["preset=smoke", "time_limit=inf"], "time_limit='inf' is not allowed: a finite number"),
@@ -180,6 +184,20 @@ def test_arena_options_reach_the_env():
     assert parse_overrides(["stage=1v0"]).env_config().ls_iterations == 2
     assert parse_overrides(["stage=1v0", "ls_iterations=4"]).env_config(control_timestep=0.05).ls_iterations == 4
     assert parse_overrides(["physics_timestep=1/120"]).env_config().n_substeps == 6  # a fraction, exactly
+
+
+def test_evaluations_play_in_the_chosen_physics_step():
+    """A run trained in the 1/120 s arena with eval_physics_timestep=0.005 collects in the first and
+    evaluates (Trainer.matches; the selection uses the same eval_env_config) in dm_control's step;
+    by default evaluations keep the training step."""
+    from mjx_soccer.training.loop import Trainer
+
+    cfg = parse_overrides(["preset=smoke", "physics_timestep=1/120", "eval_physics_timestep=0.005"])
+    trainer = Trainer(cfg)
+    assert (trainer.env.cfg.n_substeps, trainer.matches.env.cfg.n_substeps) == (6, 10)
+    assert trainer.matches.env.cfg.physics_timestep == 0.005 and trainer.matches.env.cfg.control_timestep == 0.05
+    default = parse_overrides(["preset=smoke", "physics_timestep=1/120", "control_timestep=0.1"]).eval_env_config()
+    assert (default.physics_timestep, default.control_timestep) == (pytest.approx(1 / 120), 0.05)
 
 
 def test_changed_settings_refuse_to_resume(smoke_run, capsys):

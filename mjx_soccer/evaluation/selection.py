@@ -215,7 +215,7 @@ def select(run_dir: str, cfg: SelectionConfig = SelectionConfig(), log=print) ->
     params, net, pool = load_pool(run_dir)
     names, seeds = pool.names, pool.seeds
     key = jax.random.PRNGKey(cfg.seed)
-    env_cfg = train_cfg.env_config(control_timestep=train_cfg.eval_control_timestep)
+    env_cfg = train_cfg.eval_env_config()
 
     # 2. The training task.
     from mjx_soccer.train import load_opponents
@@ -247,7 +247,7 @@ def select(run_dir: str, cfg: SelectionConfig = SelectionConfig(), log=print) ->
 
     save_agents(os.path.join(run_dir, SELECTED_FILE), gather(params, list(team)), net, team_names,
                 {"stage": stage, "selected_from": os.path.abspath(run_dir), "control_timestep": env_cfg.control_timestep,
-                 "features": env_cfg.features})
+                 "physics_timestep": env_cfg.physics_timestep, "features": env_cfg.features})
     report = {
         "stage": stage, "format": f"{home_n}v{away_n}", "run_dir": os.path.abspath(run_dir),
         "opponent": train_cfg.opponent, "opponent_names": opponent_names, "config": dataclasses.asdict(cfg),

@@ -134,7 +134,7 @@ class Trainer:
         self.mesh = Mesh(np.array(visible[:1] if simulate_devices else visible[:self.num_devices]), (AXIS,))
         self.local_envs = cfg.num_envs // self.num_devices
         self.agent = TD3(self.net, cfg.td3_config(), axis_name=AXIS)
-        self.matches = Matches(cfg.env_config(control_timestep=cfg.eval_control_timestep), self.net, opponent_net)
+        self.matches = Matches(cfg.eval_env_config(), self.net, opponent_net)
         self.train_chunk = jax.jit(self._train_chunk, donate_argnums=0)
         # iteration as one jitted function: _iterations' eval_shape of it and its loop body then
         # share one trace (jit caches it by argument shapes); tracing it twice made a 2v2 smoke
@@ -421,7 +421,7 @@ class Trainer:
 
     # Evaluation.
     def evaluate(self, actor_params, key, n_episodes: int, opponents=None) -> dict:
-        """Deterministic play of n_episodes complete matches per seed, at eval_control_timestep.
+        """Deterministic play of n_episodes complete matches per seed, in cfg.eval_env_config()'s arena.
 
         actor_params: [S, L, ...] learner actors; opponents: [O, ...] frozen actors. Returns per
         seed: success_rate (a home goal within the time limit) and every result of
