@@ -85,6 +85,7 @@
 #               16 x 32,768 with the update products in bfloat16 (compute_dtype) and physics 1/120 s
 #               first, then neither, each alone, both with 4 seeds, and last the profile split into
 #               its parts (reuse 128 throughout). About 7 minutes.
+#               Its halves alone: speed1v1pair (the first two rows, about 2.5 minutes), speed1v1rest.
 #   fast1v1     issues 3, 4: 1v1 against shipped:1v0 in speed1v1's first shape (bf16, 1/120 s,
 #               16 x 32,768), 16M steps as target1v1, then its selection; both play their matches
 #               in the 0.005 s arena (eval_physics_timestep). About 6-8 minutes.
@@ -228,11 +229,21 @@ speed1v1() {  # issue 3's 1v1 target after 2026-12-21 (H200: 57k env steps/s at 
   # each lever alone, both with 4 seeds, and last where the time goes (--parts all: collection,
   # critic and actor steps): reuse 128 throughout (bf16 at 64 x 8,192 and 8,192 matches were
   # dropped on 2026-12-22 to fit a shorter budget)
-local P="python3 benchmarks/train_profile.py --stage 1v1 --num-envs 4096 --batch-size 32768 --updates 16 --iters 5 --json $J/speed1v1.jsonl"
-step "train_profile 1v1 4,096 x (32,768 x 16) chunks: bf16 and 1/120 s, neither, bf16, 1/120 s, both x 4 seeds; then the parts"
+speed1v1pair
+speed1v1rest
+}
+SPEED1V1="python3 benchmarks/train_profile.py --stage 1v1 --num-envs 4096 --batch-size 32768 --updates 16 --iters 5"
+speed1v1pair() {  # speed1v1's first two rows alone (a short budget): the deciding row and its baseline
+local P="$SPEED1V1 --json $J/speed1v1.jsonl"
+step "train_profile 1v1 4,096 x (32,768 x 16) chunks: bf16 and 1/120 s, then neither"
 { $P --parts chunk --set compute_dtype=bfloat16 --set physics_timestep=1/120
   $P --parts chunk
-  $P --parts chunk --set compute_dtype=bfloat16
+} 2>&1 | quiet >> "$J/profile.log"
+}
+speed1v1rest() {  # the rest of speed1v1, after speed1v1pair
+local P="$SPEED1V1 --json $J/speed1v1.jsonl"
+step "train_profile 1v1 4,096 x (32,768 x 16) chunks: bf16, 1/120 s, both x 4 seeds; then the parts"
+{ $P --parts chunk --set compute_dtype=bfloat16
   $P --parts chunk --set physics_timestep=1/120
   $P --num-seeds 4 --parts chunk --set compute_dtype=bfloat16 --set physics_timestep=1/120
   $P --parts all
@@ -547,6 +558,8 @@ case "$PLAN" in
   payoffslots) payoffslots ;;
   authors) authors ;;
   speed1v1) speed1v1 ;;
+  speed1v1pair) speed1v1pair ;;
+  speed1v1rest) speed1v1rest ;;
   twoseeds1v1) twoseeds1v1 ;;
   fast1v1) fast1v1 ;;
   bf16train) bf16train ;;
