@@ -3,7 +3,10 @@
 Needs the dev extra (dm-control). Each scenario places the walkers and the ball identically in
 both engines on a fixed pitch, applies the same scripted actions, and measures what a player
 would notice: walker top speed and time to reach it, turn rate, the ball's speed and travel
-after a walker runs into it, the ball's rolling deceleration, goal and throw-in handling.
+after a walker runs into it (from several starts), the ball's rolling deceleration, goal and
+throw-in handling. MujocoRunner plays the physics scenarios with the arena's model in MuJoCo's C
+engine instead, with any solver settings: with dm_control's (DM_CONTROL_SOLVER) it measures
+the model's own differences from dm_control, apart from MJX's cheaper solver settings.
 `tests/test_parity.py` asserts the tolerances; `benchmarks/parity_table.py` prints the table.
 """
 
@@ -205,6 +208,57 @@ class MjxRunner:
         return _trace(rec)
 
 
+class MujocoRunner:
+    """The arena's model (mjx_soccer.env.arena, each post and arm its own contact: no stand-ins)
+    stepped by MuJoCo's C engine, for the scenarios that only physics decides
+    (PHYSICS_SCENARIOS: no goal, throw-in or time limit is played). With DM_CONTROL_SOLVER it
+    separates the model's differences from dm_control from those of the solver settings."""
+
+    def __init__(self, home: int, away: int, noslip_iterations: int = 0, **options):
+        from mjx_soccer.env import arena
+        from mjx_soccer.env.config import EnvConfig
+
+        cfg = EnvConfig(home=home, away=away, nearest_contacts=False, **options)
+        self.model = arena.build_model(cfg)
+        self.model.opt.noslip_iterations = noslip_iterations
+        self.data = mujoco.MjData(self.model)
+        self.layout = arena.make_layout(cfg, self.model)
+        self.substeps = int(round(cfg.control_timestep / cfg.physics_timestep))
+
+    def run(self, setup: Setup, actions: Callable[[int], np.ndarray], steps: int) -> Trace:
+        m, d, lay = self.model, self.data, self.layout
+        mujoco.mj_resetData(m, d)
+        b, bd = lay.ball_qpos, lay.ball_dof
+        d.qpos[b:b + 3] = setup.ball
+        d.qpos[b + 3:b + 7] = (1.0, 0.0, 0.0, 0.0)
+        d.qvel[bd:bd + 3] = setup.ball_vel
+        d.qvel[bd + 3:bd + 6] = setup.ball_angvel
+        for i, (x, y, heading) in enumerate(setup.walkers):
+            d.qpos[lay.root_qpos[i]] = (x, y, 0.0)
+            d.qpos[lay.steer_qpos[i]] = steer_angle(heading)
+        for i, v in enumerate(setup.walker_vel):
+            d.qvel[lay.root_dof[i, :2]] = v
+        mujoco.mj_forward(m, d)
+        rec = {k: [] for k in ("wp", "wv", "yr", "bp", "bv", "goal", "done")}
+        for t in range(steps):
+            d.ctrl[:] = np.asarray(actions(t)).reshape(-1)
+            mujoco.mj_step(m, d, nstep=self.substeps)
+            rec["wp"].append(d.qpos[lay.root_qpos[:, :2]].copy())
+            rec["wv"].append(d.qvel[lay.root_dof[:, :2]].copy())
+            rec["yr"].append(-d.qvel[lay.steer_dof].copy())
+            rec["bp"].append(d.qpos[b:b + 3].copy())
+            rec["bv"].append(d.qvel[bd:bd + 3].copy())
+            rec["goal"].append(0)
+            rec["done"].append(False)
+        return _trace(rec)
+
+
+# dm_control's solver: MuJoCo's defaults (Newton, 100 iterations, 50 line-search steps, Euler with
+# implicit damping) and composer's arena.xml (elliptic cone, 5 noslip iterations).
+DM_CONTROL_SOLVER = dict(solver="newton", solver_iterations=100, ls_iterations=50, implicit_damping=True,
+                         noslip_iterations=5)
+
+
 # The scenarios.
 def _const(*action):
     a = np.array(action, dtype=np.float64).reshape(-1, 2)
@@ -214,8 +268,20 @@ def _const(*action):
 FAR_BALL = (-PITCH[0] + 6.0, PITCH[1] - 7.0, 0.35)  # well away from every walker below
 
 
+# The run-in is played from these distances (m) behind its start, and its quantities are the
+# means over them: which substep the hit falls on moves the impact by up to 0.7 m/s in dm_control
+# and by 0.1-0.7 m/s in MJX (benchmarks/RESULTS.md, eighteenth session), so a single start
+# compares two phase-dependent samples.
+RUN_IN_OFFSETS = (0.0, 0.03, 0.06, 0.09, 0.12, 0.15, 0.18, 0.21)
+RUN_IN_SPEED = f"ball top speed after run-in, mean of {len(RUN_IN_OFFSETS)} starts (m/s)"
+RUN_IN_TRAVEL = f"ball travel after 3 s, mean of {len(RUN_IN_OFFSETS)} starts (m)"
+
+
 def scenarios(control_timestep: float):
-    """name -> (home, away, setup, actions, steps, measure(trace) -> dict of floats)."""
+    """name -> (home, away, setups, actions, steps, measure(trace) -> dict of floats).
+
+    setups is a tuple of Setups; a scenario's quantities are the means of measure over them.
+    """
     dt = control_timestep
     n = lambda seconds: int(round(seconds / dt))  # noqa: E731
 
@@ -234,8 +300,7 @@ def scenarios(control_timestep: float):
     def hit_stats(tr: Trace):
         bspeed = np.linalg.norm(tr.ball_vel[:, :2], axis=-1)
         travel = np.linalg.norm(tr.ball_pos[-1, :2] - np.array([0.0, 0.0]))
-        return {"ball top speed after run-in (m/s)": float(bspeed.max()),
-                "ball travel after 3 s (m)": float(travel)}
+        return {RUN_IN_SPEED: float(bspeed.max()), RUN_IN_TRAVEL: float(travel)}
 
     def roll_stats(tr: Trace):
         # The ball hops a few millimetres as it rolls (in both engines), so its horizontal speed
@@ -267,20 +332,24 @@ def scenarios(control_timestep: float):
                 "ball speed after throw-in (m/s)": float(np.linalg.norm(tr.ball_vel[k]))}
 
     away_walker = (PITCH[0] - 4.0, -PITCH[1] + 4.0, math.pi)  # parked in a corner
+    run_in = tuple(Setup(((-3.0 - d, 0.0, 0.0),), (0.0, 0.0, 0.35)) for d in RUN_IN_OFFSETS)
     return {
-        "top speed": (1, 0, Setup(((-16.0, -8.0, 0.0),), FAR_BALL), _const(1, 0), n(4), speed_stats),
-        "turn rate": (1, 0, Setup(((0.0, 0.0, 0.0),), FAR_BALL), _const(0, 1), n(1), turn_stats),
-        "run into ball": (1, 0, Setup(((-3.0, 0.0, 0.0),), (0.0, 0.0, 0.35)),
-                          lambda t: np.array([[1.0 if t < n(1.0) else 0.0, 0.0]]), n(3), hit_stats),
-        "ball rolling": (1, 0, Setup(((-16.0, -14.0, 0.0),), (-10.0, 5.0, 0.35), ball_vel=(6.0, 0.0, 0.0),
-                                     ball_angvel=(0.0, 6.0 / 0.35, 0.0)), _const(0, 0), n(2), roll_stats),
-        "goal": (1, 1, Setup(((0.0, -10.0, 0.0), away_walker), (FIELD[0] - 1.0, 0.0, 0.35),
-                             ball_vel=(5.0, 0.0, 0.0), ball_angvel=(0.0, 5.0 / 0.35, 0.0)),
+        "top speed": (1, 0, (Setup(((-16.0, -8.0, 0.0),), FAR_BALL),), _const(1, 0), n(4), speed_stats),
+        "turn rate": (1, 0, (Setup(((0.0, 0.0, 0.0),), FAR_BALL),), _const(0, 1), n(1), turn_stats),
+        "run into ball": (1, 0, run_in, lambda t: np.array([[1.0 if t < n(1.0) else 0.0, 0.0]]), n(3),
+                          hit_stats),
+        "ball rolling": (1, 0, (Setup(((-16.0, -14.0, 0.0),), (-10.0, 5.0, 0.35), ball_vel=(6.0, 0.0, 0.0),
+                                      ball_angvel=(0.0, 6.0 / 0.35, 0.0)),), _const(0, 0), n(2), roll_stats),
+        "goal": (1, 1, (Setup(((0.0, -10.0, 0.0), away_walker), (FIELD[0] - 1.0, 0.0, 0.35),
+                              ball_vel=(5.0, 0.0, 0.0), ball_angvel=(0.0, 5.0 / 0.35, 0.0)),),
                  _const(0, 0, 0, 0), n(1), goal_stats),
-        "throw-in": (1, 1, Setup(((0.0, -10.0, 0.0), away_walker), (2.0, FIELD[1] + 1.0, 0.35)),
+        "throw-in": (1, 1, (Setup(((0.0, -10.0, 0.0), away_walker), (2.0, FIELD[1] + 1.0, 0.35)),),
                      _const(0, 0, 0, 0), 3, throw_in_stats),
     }
 
+
+# The scenarios MujocoRunner plays: those that only physics decides.
+PHYSICS_SCENARIOS = ("top speed", "turn rate", "run into ball", "ball rolling")
 
 # The arena settings the parity tests cover (tests/test_parity.py) and the README's table shows
 # (benchmarks/parity_table.py): the defaults, the solver before CG, and the coarser physics steps
@@ -306,9 +375,8 @@ TOLERANCES = {
     "turn rate, mean over 0.5-1 s (rad/s)": ("rel", 0.08, "condim-4 torsional friction kept; cone and "
                                              "solver iterations differ"),
     "yaw after 1 s (rad)": ("rel", 0.08, "same"),
-    "ball top speed after run-in (m/s)": ("rel", 0.20, "an impact: contact softness and solver "
-                                          "iterations change the restitution"),
-    "ball travel after 3 s (m)": ("rel", 0.25, "follows the impact speed"),
+    RUN_IN_SPEED: ("rel", 0.20, "an impact: contact softness and solver iterations change the restitution"),
+    RUN_IN_TRAVEL: ("rel", 0.25, "follows the impact speed"),
     "ball speed after 0.5 s (m/s)": ("rel", 0.08, "condim-6 ball-ground rolling friction kept"),
     "ball speed after 2 s (m/s)": ("rel", 0.10, "same"),
     "rolling deceleration 0.5-2 s (m/s^2)": ("rel", 0.10, "same"),
@@ -319,6 +387,27 @@ TOLERANCES = {
     "throw-in shrink y": ("range", (0.7, 0.9), "same"),
     "ball height after throw-in (m)": ("range", (0.80, 0.86), "dropped from 0.85 m (centre), stopped"),
     "ball speed after throw-in (m/s)": ("range", (0.0, 0.6), "velocity zeroed, then one step of fall"),
+}
+
+
+# Relative bounds for the arena's model stepped by MuJoCo's C engine with dm_control's solver
+# (MujocoRunner with DM_CONTROL_SOLVER; tests/test_parity.py), much tighter than TOLERANCES, which
+# also cover MJX's cheaper solver settings: the same model with the same solver plays the same
+# game. Measured (2026-12-22): the walker's speeds and turn within 0.04 %, the run-in impact +1.0 %
+# and travel +3.1 %; the rolling ball +3.5 % after 0.5 s and a 3.0 % steeper slope, a difference
+# in the ball-ground contact that is not yet found.
+MODEL_TOLERANCES = {
+    "speed after 1 s (m/s)": 0.005,
+    "speed after 2 s (m/s)": 0.005,
+    "speed after 4 s (m/s)": 0.005,
+    "time to 90% of 4-s speed (s)": 0.02,  # one control step of 3.25 s is 1.5 %
+    "turn rate, mean over 0.5-1 s (rad/s)": 0.005,
+    "yaw after 1 s (rad)": 0.005,
+    RUN_IN_SPEED: 0.02,
+    RUN_IN_TRAVEL: 0.05,
+    "ball speed after 0.5 s (m/s)": 0.05,
+    "ball speed after 2 s (m/s)": 0.05,
+    "rolling deceleration 0.5-2 s (m/s^2)": 0.05,
 }
 
 
@@ -339,14 +428,19 @@ def compare(runners: dict, control_timestep: float, only=None) -> list[dict]:
     """
     rows = []
     dm_envs = {}
-    for name, (home, away, setup, actions, steps, measure) in scenarios(control_timestep).items():
+
+    def mean(run, setups, actions, steps, measure):
+        per_setup = [measure(run(s, actions, steps)) for s in setups]
+        return {q: float(np.mean([m[q] for m in per_setup])) for q in per_setup[0]}
+
+    for name, (home, away, setups, actions, steps, measure) in scenarios(control_timestep).items():
         if only and name not in only:
             continue
         key = (home, away)
         if key not in dm_envs:
             dm_envs[key] = dm_control_env(home, away, control_timestep)
-        ref = measure(run_dm_control(dm_envs[key], setup, actions, steps))
-        ours = {label: measure(r[key].run(setup, actions, steps)) for label, r in runners.items()}
+        ref = mean(lambda *a: run_dm_control(dm_envs[key], *a), setups, actions, steps, measure)
+        ours = {label: mean(r[key].run, setups, actions, steps, measure) for label, r in runners.items()}
         for q, v in ref.items():
             rows.append(dict(scenario=name, quantity=q, dm_control=float(v),
                              **{label: float(o[q]) for label, o in ours.items()}))

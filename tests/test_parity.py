@@ -25,6 +25,20 @@ def test_scripted_scenarios_match_dm_control(options):
     assert not bad, "; ".join(bad)
 
 
+def test_the_arena_model_with_dm_controls_solver_matches_dm_control():
+    """The arena's model alone: MuJoCo's C engine steps it with dm_control's solver settings
+    (Newton 100, line search 50, implicit damping, 5 noslip iterations), and it must play the
+    physics scenarios within parity.MODEL_TOLERANCES (0.5-5 %), where MJX's cheaper solver is
+    allowed parity.TOLERANCES (5-25 %). A mass, gear, damping or friction off by a few per cent
+    fails here even where the loose bounds would pass it."""
+    runners = {"c": {(1, 0): parity.MujocoRunner(1, 0, **parity.DM_CONTROL_SOLVER)}}
+    rows = parity.compare(runners, control_timestep=0.05, only=set(parity.PHYSICS_SCENARIOS))
+    assert {r["quantity"] for r in rows} == set(parity.MODEL_TOLERANCES)
+    bad = [f"{r['quantity']} = {r['c']:.3f}, dm_control {r['dm_control']:.3f}" for r in rows
+           if abs(r["c"] - r["dm_control"]) > parity.MODEL_TOLERANCES[r["quantity"]] * abs(r["dm_control"])]
+    assert not bad, "; ".join(bad)
+
+
 def test_pyramidal_cone_is_caught():
     """The check can fail: the pyramidal cone (our earlier choice) misses the rolling ball."""
     runners = {"mjx": {(1, 0): parity.MjxRunner(1, 0, cone="pyramidal")}}
