@@ -394,8 +394,11 @@ TOLERANCES = {
 # (MujocoRunner with DM_CONTROL_SOLVER; tests/test_parity.py), much tighter than TOLERANCES, which
 # also cover MJX's cheaper solver settings: the same model with the same solver plays the same
 # game. Measured (2026-12-22): the walker's speeds and turn within 0.04 %, the run-in impact +1.0 %
-# and travel +3.1 %; the rolling ball +3.5 % after 0.5 s and a 3.0 % steeper slope, a difference
-# in the ball-ground contact that is not yet found.
+# and travel +3.1 %; the rolling ball +3.5 % after 0.5 s and a 3.0 % steeper slope. That is the
+# ball's frame: dm_control's ball body has its origin at the ball's bottom, ours at its centre,
+# and Euler integration moves a free joint's origin along its velocity, so a rolling ball's
+# centre dips by r(1 - cos(w dt)) a substep in dm_control (with the origin moved to the bottom,
+# the rolling rows match to 0.2 %: benchmarks/RESULTS.md, thirty-second session).
 MODEL_TOLERANCES = {
     "speed after 1 s (m/s)": 0.005,
     "speed after 2 s (m/s)": 0.005,
