@@ -7,7 +7,7 @@ Each --variant is a comma-separated list of EnvConfig options (as env_sps --set 
 compared against dm_control next to the defaults; a ✗ marks a value outside its tolerance. The
 run-in's quantities are means over its starts (parity.RUN_IN_OFFSETS).
 
-The last column is the arena's model stepped by MuJoCo's C engine with dm_control's solver
+The first C-engine column is the arena's model stepped by MuJoCo's C engine with dm_control's solver
 (parity.MujocoRunner, parity.DM_CONTROL_SOLVER) in the scenarios only physics decides, checked
 against the tighter parity.MODEL_TOLERANCES: the model's own differences from dm_control, apart
 from those of MJX's solver settings. --c-variant adds C-engine columns with dm_control's solver
@@ -57,6 +57,9 @@ def main(argv=None) -> int:
             c_variants[f"C: {v}"] = {**parity.DM_CONTROL_SOLVER, **parse_env_options(v.split(","))}
             parity.MujocoRunner(1, 0, **c_variants[f"C: {v}"])
         offsets = [parse_number(x) for x in args.run_in_offsets.split(",") if x.strip()]
+        if offsets and args.c_variant:
+            raise ValueError(f"--c-variant {args.c_variant[0]!r} is not allowed with --run-in-offsets: "
+                             "the per-start scan plays MJX variants only")
     except ValueError as e:
         return refuse(e)
     if offsets:

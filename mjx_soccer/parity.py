@@ -214,13 +214,22 @@ class MujocoRunner:
     (PHYSICS_SCENARIOS: no goal, throw-in or time limit is played). With DM_CONTROL_SOLVER it
     separates the model's differences from dm_control from those of the solver settings."""
 
-    def __init__(self, home: int, away: int, noslip_iterations: int = 0, **options):
+    # Options the scenarios fix: their pitch, control step and 2-D actions; no stand-ins.
+    FIXED = ("nearest_contacts", "pitch", "control_timestep", "action_dim")
+
+    def __init__(self, home: int, away: int, noslip_iterations: int = 0, noslip_tolerance: float = 1e-6,
+                 **options):
         from mjx_soccer.env import arena
         from mjx_soccer.env.config import EnvConfig
 
+        for name in self.FIXED:
+            if name in options:
+                raise ValueError(f"{name}={options[name]!r} is not allowed: MujocoRunner plays the parity "
+                                 f"scenarios, which fix {', '.join(self.FIXED)}")
         cfg = EnvConfig(home=home, away=away, nearest_contacts=False, **options)
         self.model = arena.build_model(cfg)
         self.model.opt.noslip_iterations = noslip_iterations
+        self.model.opt.noslip_tolerance = noslip_tolerance
         self.data = mujoco.MjData(self.model)
         self.layout = arena.make_layout(cfg, self.model)
         self.substeps = int(round(cfg.control_timestep / cfg.physics_timestep))
@@ -254,9 +263,9 @@ class MujocoRunner:
 
 
 # dm_control's solver: MuJoCo's defaults (Newton, 100 iterations, 50 line-search steps, Euler with
-# implicit damping) and composer's arena.xml (elliptic cone, 5 noslip iterations).
+# implicit damping) and composer's arena.xml (elliptic cone, 5 noslip iterations, noslip tolerance 0).
 DM_CONTROL_SOLVER = dict(solver="newton", solver_iterations=100, ls_iterations=50, implicit_damping=True,
-                         noslip_iterations=5)
+                         noslip_iterations=5, noslip_tolerance=0.0)
 
 
 # The scenarios.
@@ -425,7 +434,8 @@ def within(name: str, ours: float, ref: float) -> bool:
 
 
 def compare(runners: dict, control_timestep: float, only=None) -> list[dict]:
-    """Plays every scenario in dm_control and in each runner. runners: label -> MjxRunner.
+    """Plays every scenario in dm_control and in each runner.
+    runners: label -> {(home, away): MjxRunner or MujocoRunner}.
 
     Returns one row per (scenario, quantity) with the reference value and each runner's value.
     """

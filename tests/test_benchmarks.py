@@ -169,6 +169,8 @@ def test_payoff_sps_names_a_bad_arena_option(capsys):
     (parity_table.main, ["--variant", "colour=red"], "env option 'colour' is not allowed"),
     (parity_table.main, ["--run-in-offsets", "0,abc"], "'abc'"),
     (parity_table.main, ["--c-variant", "solver=magic"], "solver='magic' is not allowed"),
+    (parity_table.main, ["--c-variant", "pitch=dm_control"], "pitch='dm_control' is not allowed"),
+    (parity_table.main, ["--c-variant", "solver=cg", "--run-in-offsets", "0"], "not allowed with --run-in-offsets"),
 ])
 def test_benchmarks_refuse_bad_settings_in_one_line(main, args, needle, capsys):
     """Checked before anything compiles: exit code 2 and one line, no traceback."""
