@@ -76,6 +76,8 @@
 #   arenaprofile  issue 2: benchmarks/env_profile.py --cost, 2v2 at 65,536 matches (stage by stage: time and XLA's bytes). About 4 minutes.
 #   blockmass   issue 2: env_sps 2v2 and 1v1 at 65,536 matches, the defaults (the mass matrix tree by tree,
 #               eighteenth session) against block_mass=false, physics 1/120 s and ls_iterations=1. About 5 minutes.
+#   leancarry   issue 2: env_sps 2v2 and 1v1 at 65,536 matches, the defaults against lean_carry=true (only the
+#               physics state crosses substeps; thirty-third session) alone and with physics 1/120 s. About 4 minutes.
 #   seeds1v1    issue 3's 1v1 throughput over the seeds of one program: the 1v1 training chunk at the
 #               defaults with 1, 2 and 4 seeds (train_profile --parts chunk). About 5 minutes.
 #   taus        issue 3's learning per env step: 1v0 at the defaults, two seeds per run, tau 0.005
@@ -362,6 +364,18 @@ for sc in 2v2 1v1; do
 done
 }
 
+leancarry() {  # issue 2: lean_carry (the substep scan carries qpos, qvel, the warm start and the clock instead
+  # of all of mjx.Data, rebuilding the rest from the control step's input; bit-identical physics). On the
+  # 2-core CPU it cut XLA's bytes 546 -> 525 KB per 2v2 match step and ran 1.05x (2v2, batch 64); predicted
+  # about 1.04x on a GPU, where the arena is bound by memory traffic (thirty-third session).
+step "env_sps 2v2, 1v1 at 65,536 matches: defaults against lean_carry=true, alone and with physics 1/120 s"
+for sc in 2v2 1v1; do
+  python3 benchmarks/env_sps.py --scenarios $sc --batch-sizes 65536 --steps 40 --repeats 2 --dm-control-steps 0 \
+    --json $J/leancarry.jsonl --against lean_carry=true --against physics_timestep=1/120 \
+    --against lean_carry=true,physics_timestep=1/120 2>&1 | quiet >> "$J/env_sps.log"
+done
+}
+
 h100arena() {  # issue 2's targets are stated for an H100: the arena, default against the one before the
   # fifteenth session's levers (ls 4, every contact), measured on an H100 only (the H200's: 2026-12-15)
 nvidia-smi --query-gpu=name --format=csv,noheader | grep -q H100 || { step "h100arena skipped: not an H100"; return; }
@@ -551,6 +565,7 @@ case "$PLAN" in
   coarse) coarse ;;
   h100arena) h100arena ;;
   blockmass) blockmass ;;
+  leancarry) leancarry ;;
   arenaprofile) arenaprofile ;;
   bestarena) bestarena ;;
   payoffnext) payoffnext ;;

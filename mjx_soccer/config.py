@@ -131,6 +131,9 @@ class TrainConfig:
     unroll_solver: bool = False
     """The arena's constraint solver as straight-line code instead of MJX's while loop (EnvConfig's
     option of the same name; the same physics)."""
+    lean_carry: bool = EnvConfig.lean_carry
+    """Only the physics state crosses the arena's substeps (EnvConfig's option of the same name;
+    the same physics to the bit)."""
     block_mass: bool = EnvConfig.block_mass
     """The arena's mass matrix factored and solved tree by tree (EnvConfig's option of the same
     name; the same physics to float noise; runs before 2026-12-17 resume only with block_mass=false)."""
@@ -223,7 +226,7 @@ class TrainConfig:
         values = dict(home=home, away=away, control_timestep=self.control_timestep,
                       physics_timestep=self.physics_timestep, ls_iterations=self.ls_iterations, reward=self.reward,
                       time_limit=self.time_limit, unroll_solver=self.unroll_solver,
-                      block_mass=self.block_mass, features=self.features)
+                      lean_carry=self.lean_carry, block_mass=self.block_mass, features=self.features)
         return EnvConfig(**(values | changes))
 
     def eval_env_config(self) -> EnvConfig:

@@ -226,6 +226,26 @@ def test_unrolled_solver_steps_as_mjx_step(compiled, solver):
     assert "while[" in jaxpr(loop) and "while[" not in jaxpr(unrolled)  # the loop is gone
 
 
+def test_lean_carry_steps_as_the_full_carry(compiled):
+    """lean_carry: only qpos, qvel, the warm start and the clock cross substeps; the physics, the
+    observations and rewards are the full carry's to the bit (the same arithmetic), and the state's
+    derived fields are the control step's input's."""
+    full, lean = compiled(1, 1), compiled(1, 1, lean_carry=True)
+    s = full.vreset(jax.random.split(jax.random.PRNGKey(5), 3))
+    actions = jax.random.uniform(jax.random.PRNGKey(6), (3, 2, 2), minval=-1.0, maxval=1.0)
+    a, b = s, s
+    for _ in range(3):
+        a, b = full.vstep(a, actions), lean.vstep(b, actions)
+    for x, y in ((a.data.qpos, b.data.qpos), (a.data.qvel, b.data.qvel), (a.data.qacc, b.data.qacc),
+                 (a.data.qacc_warmstart, b.data.qacc_warmstart), (a.data.time, b.data.time),
+                 (a.obs, b.obs), (a.reward, b.reward)):
+        np.testing.assert_array_equal(np.asarray(x), np.asarray(y))
+    assert float(jnp.abs(a.data.qvel - s.data.qvel).max()) > 0.1  # the steps moved the matches
+    # the full carry's contact positions are the last substep's; the lean state keeps its input's
+    assert not np.array_equal(np.asarray(a.data._impl.contact.pos), np.asarray(s.data._impl.contact.pos))
+    np.testing.assert_array_equal(np.asarray(b.data._impl.contact.pos), np.asarray(s.data._impl.contact.pos))
+
+
 def test_derived_config():
     cfg = EnvConfig(home=1, away=0)
     assert cfg.max_episode_steps == 600 and cfg.n_substeps == 10

@@ -83,6 +83,13 @@ class EnvConfig:
     predicate a GPU evaluates on the host every iteration (mjx_soccer/env/physics.py). The same
     iterations and the same physics (tests/test_env.py). On an H100 the 1v0 training chunk ran at
     1.001x the while loop's speed (benchmarks/RESULTS.md, eighth session): no measurable gain."""
+    lean_carry: bool = False
+    """Carry only the physics state (qpos, qvel, the solver's warm start and the clock) from one
+    physics substep to the next, rebuilding the rest of mjx.Data from the control step's input at
+    every substep (each of those fields is computed before it is read), instead of carrying all of
+    mjx.Data through the substep scan. The same physics (tests/test_env.py). After a control step
+    the state's derived fields are then the control step's input's (EnvState.data promises only
+    qpos, qvel and qacc)."""
     block_mass: bool = True
     """Factor and solve the mass matrix one kinematic tree at a time (the ball's 6 dofs, each
     walker's 5; it couples nothing across trees) in straight-line elementwise code, instead of MJX's

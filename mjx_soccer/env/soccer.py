@@ -270,7 +270,18 @@ class SoccerEnv:
             b = self.layout.ball_qpos
             return d, (self._goal(d.qpos[b:b + 3], pitch), self._touches(d))
 
-        data, (goals, touches) = jax.lax.scan(substep, data, None, length=self.cfg.n_substeps)
+        if self.cfg.lean_carry:  # only the state crosses substeps; the rest is rebuilt from data
+            def lean(carry, x):
+                qpos, qvel, warm, time = carry
+                d, out = substep(data.replace(qpos=qpos, qvel=qvel, qacc_warmstart=warm, time=time), x)
+                return (d.qpos, d.qvel, d.qacc_warmstart, d.time), out
+
+            carry = (data.qpos, data.qvel, data.qacc_warmstart, data.time)
+            (qpos, qvel, warm, time), (goals, touches) = jax.lax.scan(lean, carry, None, length=self.cfg.n_substeps)
+            # Euler sets the warm start to the step's solved acceleration, so it is qacc too.
+            data = data.replace(qpos=qpos, qvel=qvel, qacc=warm, qacc_warmstart=warm, time=time)
+        else:
+            data, (goals, touches) = jax.lax.scan(substep, data, None, length=self.cfg.n_substeps)
         scored = goals[jnp.argmax(goals != 0)]  # the first substep's goal (0 if none)
         touched = jnp.any(touches, axis=1)  # [substeps]
         first = jnp.where(jnp.any(touched), jnp.argmax(touches[jnp.argmax(touched)]), -1).astype(jnp.int32)
