@@ -11,7 +11,8 @@ The first C-engine column is the arena's model stepped by MuJoCo's C engine with
 (parity.MujocoRunner, parity.DM_CONTROL_SOLVER) in the scenarios only physics decides, checked
 against the tighter parity.MODEL_TOLERANCES: the model's own differences from dm_control, apart
 from those of MJX's solver settings. --c-variant adds C-engine columns with dm_control's solver
-and the given options (for example physics_timestep=1/120):
+and the given options (for example physics_timestep=1/120), checked against the tolerance column
+(parity.TOLERANCES) as the MJX columns are:
 
     python benchmarks/parity_table.py --variant physics_timestep=0.01 --c-variant physics_timestep=0.01
 
@@ -31,6 +32,8 @@ from mjx_soccer.runtime import configure_cpu_threads  # noqa: E402
 configure_cpu_threads()
 from mjx_soccer import parity  # noqa: E402
 
+MODEL_COLUMN = "model, dm_control's solver (MuJoCo C)"  # checked against parity.MODEL_TOLERANCES
+
 
 def main(argv=None) -> int:
     import argparse
@@ -48,7 +51,7 @@ def main(argv=None) -> int:
                    help="the run-in scenario from these extra distances behind its start instead")
     args = p.parse_args(argv)
     variants = dict(parity.VARIANTS) if not args.variant else {"default": parity.VARIANTS["default"]}
-    c_variants = {"model, dm_control's solver (MuJoCo C)": parity.DM_CONTROL_SOLVER}
+    c_variants = {MODEL_COLUMN: parity.DM_CONTROL_SOLVER}
     try:
         for v in args.variant:
             variants[v] = parse_env_options(v.split(","))
@@ -87,8 +90,8 @@ def main(argv=None) -> int:
             if c is None:
                 cells.append("–")
             else:
-                off = abs(c[label] - c["dm_control"]) > parity.MODEL_TOLERANCES[r["quantity"]] * abs(c["dm_control"])
-                cells.append(f"{c[label]:.3f}" + (" ✗" if off else ""))
+                check = parity.model_within if label == MODEL_COLUMN else parity.within
+                cells.append(f"{c[label]:.3f}" + ("" if check(r["quantity"], c[label], c["dm_control"]) else " ✗"))
         print(f"| {r['scenario']} | {r['quantity']} | {r['dm_control']:.3f} | " + " | ".join(cells)
               + f" | {tol}: {why} |")
     return 0

@@ -133,7 +133,7 @@ class TrainConfig:
     option of the same name; the same physics)."""
     lean_carry: bool = EnvConfig.lean_carry
     """Only the physics state crosses the arena's substeps (EnvConfig's option of the same name;
-    the same physics to the bit)."""
+    the same physics to the bit on the CPU)."""
     block_mass: bool = EnvConfig.block_mass
     """The arena's mass matrix factored and solved tree by tree (EnvConfig's option of the same
     name; the same physics to float noise; runs before 2026-12-17 resume only with block_mass=false)."""

@@ -216,6 +216,8 @@ class MujocoRunner:
 
     # Options the scenarios fix: their pitch, control step and 2-D actions; no stand-ins.
     FIXED = ("nearest_contacts", "pitch", "control_timestep", "action_dim")
+    # Options of MJX's step (mjx_soccer.env.physics), which MuJoCo's C engine does not run.
+    MJX_ONLY = ("unroll_solver", "lean_carry", "block_mass", "impl")
 
     def __init__(self, home: int, away: int, noslip_iterations: int = 0, noslip_tolerance: float = 1e-6,
                  **options):
@@ -226,6 +228,10 @@ class MujocoRunner:
             if name in options:
                 raise ValueError(f"{name}={options[name]!r} is not allowed: MujocoRunner plays the parity "
                                  f"scenarios, which fix {', '.join(self.FIXED)}")
+        for name in self.MJX_ONLY:
+            if name in options:
+                raise ValueError(f"{name}={options[name]!r} is not allowed: an option of MJX's step, and "
+                                 f"MujocoRunner runs MuJoCo's C engine")
         cfg = EnvConfig(home=home, away=away, nearest_contacts=False, **options)
         self.model = arena.build_model(cfg)
         self.model.opt.noslip_iterations = noslip_iterations
@@ -431,6 +437,11 @@ def within(name: str, ours: float, ref: float) -> bool:
         return abs(ours - ref) <= bound
     lo, hi = bound
     return lo <= ours <= hi and lo <= ref <= hi
+
+
+def model_within(name: str, ours: float, ref: float) -> bool:
+    """Whether a C-engine value with dm_control's solver is within MODEL_TOLERANCES of dm_control's."""
+    return abs(ours - ref) <= MODEL_TOLERANCES[name] * abs(ref)
 
 
 def compare(runners: dict, control_timestep: float, only=None) -> list[dict]:

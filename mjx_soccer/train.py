@@ -218,7 +218,8 @@ def _meta(cfg: TrainConfig, trainer, env_steps: int, opponent_names: list[str]) 
     from mjx_soccer.agents.policy import RUN_AXES, net_meta
     return {"stage": cfg.stage, "env_steps": env_steps, "num_seeds": cfg.num_seeds, "seed": cfg.seed,
             "num_learners": trainer.num_learners, "axes": list(RUN_AXES), **net_meta(trainer.net),
-            "control_timestep": cfg.control_timestep, "features": cfg.features, "opponent": cfg.opponent,
+            "control_timestep": cfg.control_timestep, "physics_timestep": cfg.physics_timestep,
+            "features": cfg.features, "opponent": cfg.opponent,
             "opponent_names": opponent_names}
 
 

@@ -170,6 +170,7 @@ def test_payoff_sps_names_a_bad_arena_option(capsys):
     (parity_table.main, ["--run-in-offsets", "0,abc"], "'abc'"),
     (parity_table.main, ["--c-variant", "solver=magic"], "solver='magic' is not allowed"),
     (parity_table.main, ["--c-variant", "pitch=dm_control"], "pitch='dm_control' is not allowed"),
+    (parity_table.main, ["--c-variant", "block_mass=false"], "block_mass=False is not allowed: an option of MJX's step"),
     (parity_table.main, ["--c-variant", "solver=cg", "--run-in-offsets", "0"], "not allowed with --run-in-offsets"),
 ])
 def test_benchmarks_refuse_bad_settings_in_one_line(main, args, needle, capsys):

@@ -65,16 +65,21 @@ def test_curriculum_rerun_keeps_finished_stages(curriculum_run):
 def test_curriculum_features_reach_every_stage_and_its_selection(tmp_path):
     """features=authors, as benchmarks/gpu_job.sh's `authors` plan runs it: every stage trains with
     it, 1v1 takes the 1v0 selection as its opponent (load_team refuses one of other features), and
-    each stage's final and selected policies record it."""
+    each stage's final and selected policies record it. Trained at 1/120 s with evaluations at
+    0.005 s (as plan fast1v1): the selection's matches play in the evaluations' arena."""
     root = str(tmp_path)
-    summary = curriculum.run(["preset=smoke", f"root={root}", "stages=1v0,1v1", "features=authors"],
-                             log=lambda _: None)
+    summary = curriculum.run(["preset=smoke", f"root={root}", "stages=1v0,1v1", "features=authors",
+                              "physics_timestep=1/120", "eval_physics_timestep=0.005"], log=lambda _: None)
     assert list(summary) == ["1v0", "1v1"]
     for stage in ("1v0", "1v1"):
         with open(os.path.join(root, stage, "config.json")) as f:
             assert json.load(f)["features"] == "authors"
         for name in ("final_policy.msgpack", "selected.msgpack"):
             assert load_agents(os.path.join(root, stage, name))[2]["features"] == "authors"
+        final = load_agents(os.path.join(root, stage, "final_policy.msgpack"))[2]
+        selected = load_agents(os.path.join(root, stage, "selected.msgpack"))[2]
+        assert final["physics_timestep"] == selected["trained_physics_timestep"] == pytest.approx(1 / 120)
+        assert (selected["physics_timestep"], selected["control_timestep"]) == (0.005, 0.05)
 
 
 @pytest.mark.slow

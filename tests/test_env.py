@@ -229,7 +229,7 @@ def test_unrolled_solver_steps_as_mjx_step(compiled, solver):
 def test_lean_carry_steps_as_the_full_carry(compiled):
     """lean_carry: only qpos, qvel, the warm start and the clock cross substeps; the physics, the
     observations and rewards are the full carry's to the bit (the same arithmetic), and the state's
-    derived fields are the control step's input's."""
+    derived fields are never written back (the reset's)."""
     full, lean = compiled(1, 1), compiled(1, 1, lean_carry=True)
     s = full.vreset(jax.random.split(jax.random.PRNGKey(5), 3))
     actions = jax.random.uniform(jax.random.PRNGKey(6), (3, 2, 2), minval=-1.0, maxval=1.0)
@@ -241,7 +241,7 @@ def test_lean_carry_steps_as_the_full_carry(compiled):
                  (a.obs, b.obs), (a.reward, b.reward)):
         np.testing.assert_array_equal(np.asarray(x), np.asarray(y))
     assert float(jnp.abs(a.data.qvel - s.data.qvel).max()) > 0.1  # the steps moved the matches
-    # the full carry's contact positions are the last substep's; the lean state keeps its input's
+    # the full carry's contact positions are the last substep's; the lean state keeps the reset's
     assert not np.array_equal(np.asarray(a.data._impl.contact.pos), np.asarray(s.data._impl.contact.pos))
     np.testing.assert_array_equal(np.asarray(b.data._impl.contact.pos), np.asarray(s.data._impl.contact.pos))
 

@@ -35,8 +35,19 @@ def test_the_arena_model_with_dm_controls_solver_matches_dm_control():
     rows = parity.compare(runners, control_timestep=0.05, only=set(parity.PHYSICS_SCENARIOS))
     assert {r["quantity"] for r in rows} == set(parity.MODEL_TOLERANCES)
     bad = [f"{r['quantity']} = {r['c']:.3f}, dm_control {r['dm_control']:.3f}" for r in rows
-           if abs(r["c"] - r["dm_control"]) > parity.MODEL_TOLERANCES[r["quantity"]] * abs(r["dm_control"])]
+           if not parity.model_within(r["quantity"], r["c"], r["dm_control"])]
     assert not bad, "; ".join(bad)
+
+
+def test_the_model_tolerances_catch_a_gear_three_percent_high():
+    """The model check can fail: the same C-engine run with the walkers' roll gear 3 % high
+    misses the walker's speeds (MODEL_TOLERANCES: 0.5 %), which MJX's ±5 % would let pass."""
+    runner = parity.MujocoRunner(1, 0, **parity.DM_CONTROL_SOLVER)
+    runner.model.actuator_gear[0::2, 0] *= 1.03  # each walker's actuators: roll, then steer
+    rows = parity.compare({"c": {(1, 0): runner}}, control_timestep=0.05, only={"top speed"})
+    speeds = [r for r in rows if r["quantity"].startswith("speed after")]
+    assert speeds and not any(parity.model_within(r["quantity"], r["c"], r["dm_control"]) for r in speeds)
+    assert all(parity.within(r["quantity"], r["c"], r["dm_control"]) for r in speeds)
 
 
 def test_pyramidal_cone_is_caught():

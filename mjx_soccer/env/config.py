@@ -87,9 +87,9 @@ class EnvConfig:
     """Carry only the physics state (qpos, qvel, the solver's warm start and the clock) from one
     physics substep to the next, rebuilding the rest of mjx.Data from the control step's input at
     every substep (each of those fields is computed before it is read), instead of carrying all of
-    mjx.Data through the substep scan. The same physics (tests/test_env.py). After a control step
-    the state's derived fields are then the control step's input's (EnvState.data promises only
-    qpos, qvel and qacc)."""
+    mjx.Data through the substep scan. The same physics to the bit on the CPU (tests/test_env.py).
+    The state's derived fields (contacts, body positions) are then never written back: they stay
+    mjx.make_data's from the first reset (EnvState.data promises only qpos, qvel and qacc)."""
     block_mass: bool = True
     """Factor and solve the mass matrix one kinematic tree at a time (the ball's 6 dofs, each
     walker's 5; it couples nothing across trees) in straight-line elementwise code, instead of MJX's

@@ -36,6 +36,7 @@ class EnvState:
     """State of one match (add leading axes with vmap). Replace fields, never assign."""
 
     data: mjx.Data  # MJX state; qpos/qvel/qacc are current, derived fields may predate a reset
+    # (with lean_carry they are never updated: mjx.make_data's, from the first reset)
     obs: jax.Array  # f32[A, D] observation to act on (after an auto-reset, the new kick-off's)
     next_obs: jax.Array  # f32[A, D] observation the last step reached, before any auto-reset
     reward: jax.Array  # f32[A]
@@ -259,7 +260,8 @@ class SoccerEnv:
         The pitch's model is built once; with nearest_contacts each substep places the stand-in
         post and arms for its own positions (in 5 ms the ball moves millimetres).
 
-        The scan carries only the physics state; each substep's goal and touches are scan outputs,
+        The scan carries all of mjx.Data (with lean_carry only qpos, qvel, the warm start and the
+        clock, the rest rebuilt from data at each substep); each substep's goal and touches are scan outputs,
         reduced afterwards. (A scalar accumulator in the carry would start unbatched under vmap and
         make JAX batch the whole substep twice: 15-25 % of an env step's tracing, 2-core CPU.)"""
         match = self.match_model(pitch)

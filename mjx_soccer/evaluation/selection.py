@@ -246,8 +246,11 @@ def select(run_dir: str, cfg: SelectionConfig = SelectionConfig(), log=print) ->
     picked = [names[u] for u in competitors[chosen["index"]]]  # the selected units
 
     save_agents(os.path.join(run_dir, SELECTED_FILE), gather(params, list(team)), net, team_names,
-                {"stage": stage, "selected_from": os.path.abspath(run_dir), "control_timestep": env_cfg.control_timestep,
-                 "physics_timestep": env_cfg.physics_timestep, "features": env_cfg.features})
+                {"stage": stage, "selected_from": os.path.abspath(run_dir),
+                 # the selection's matches' arena, and the one the agents trained in
+                 "control_timestep": env_cfg.control_timestep, "physics_timestep": env_cfg.physics_timestep,
+                 "trained_control_timestep": train_cfg.control_timestep,
+                 "trained_physics_timestep": train_cfg.physics_timestep, "features": env_cfg.features})
     report = {
         "stage": stage, "format": f"{home_n}v{away_n}", "run_dir": os.path.abspath(run_dir),
         "opponent": train_cfg.opponent, "opponent_names": opponent_names, "config": dataclasses.asdict(cfg),
