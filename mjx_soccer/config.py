@@ -392,6 +392,10 @@ def to_dict(cfg: TrainConfig) -> dict:
 # played an arena with 4 line-search steps, one from before 2026-12-17 MJX's dense mass matrix.
 PREDATED = {"n_step": 1, "flat_optimizer": False, "ls_iterations": 4, "block_mass": False}
 
+# Settings a run may resume with another value of: they change neither what a run computes nor
+# what it saves (lean_carry: the same physics to the bit; preset: only a source of the others).
+RESUME_FREE = ("preset", "lean_carry")
+
 
 def from_dict(values: dict) -> TrainConfig:
     """A saved config.json (its fields; PREDATED for those it lacks, the defaults for the rest)."""

@@ -21,8 +21,8 @@ import sys
 import time
 
 from mjx_soccer.cli import command
-from mjx_soccer.config import (ConfigError, TrainConfig, json_value_fits, parse_overrides, read_json_file,
-                               read_run_config, to_dict)
+from mjx_soccer.config import (RESUME_FREE, ConfigError, TrainConfig, json_value_fits, parse_overrides,
+                               read_json_file, read_run_config, to_dict)
 
 
 def _layout_devices(layout) -> int:
@@ -101,7 +101,7 @@ def run(cfg: TrainConfig, *, max_chunks: int | None = None, log=print) -> dict:
     config_path = os.path.join(run_dir, "config.json")
     if os.path.exists(config_path):
         old = read_run_config(run_dir)  # ConfigError naming the file if it is not a run's
-        changed = [k for k, v in to_dict(cfg).items() if to_dict(old).get(k) != v and k != "preset"]
+        changed = [k for k, v in to_dict(cfg).items() if to_dict(old).get(k) != v and k not in RESUME_FREE]
         if changed:
             raise ConfigError(f"run_dir={run_dir!r} holds a run with other settings ({', '.join(changed)}): "
                               f"use the same settings to resume or another run_dir")

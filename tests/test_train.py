@@ -241,6 +241,23 @@ def test_resume_gives_the_uninterrupted_result(smoke_run, tmp_path):
 
 
 @pytest.mark.slow
+def test_a_run_resumes_with_lean_carry_toggled_and_gives_the_same_result(smoke_run, tmp_path):
+    """lean_carry (config.RESUME_FREE) changes neither what a run computes nor what it saves: a run
+    cut at iteration 40 resumes with lean_carry=true, records it, and ends where the uninterrupted
+    run with the full carry ends; another changed setting is still refused."""
+    full_dir, _ = smoke_run
+    base = ["stage=1v0", "preset=smoke", f"run_dir={tmp_path}"]
+    first = train.run(parse_overrides(base), max_chunks=4, log=lambda *_: None)
+    assert not first["finished"] and first["iteration"] == 40
+    second = train.run(parse_overrides(base + ["lean_carry=true"]), log=lambda *_: None)
+    assert second["finished"]
+    assert json.loads((tmp_path / "config.json").read_text())["lean_carry"] is True
+    for a, b in zip(jax.tree.leaves(_final_params(full_dir)), jax.tree.leaves(_final_params(str(tmp_path)))):
+        np.testing.assert_allclose(a, b, rtol=1e-5, atol=1e-6)
+    assert train.main(base + ["lean_carry=true", "tau=0.01"]) == 2
+
+
+@pytest.mark.slow
 def test_killed_run_resumes_from_its_last_checkpoint(tmp_path):
     cmd = [sys.executable, "-m", "mjx_soccer.train", "stage=1v0", "preset=smoke", f"run_dir={tmp_path}"]
     env = dict(os.environ, JAX_PLATFORMS="cpu", PYTHONPATH=ROOT, XDG_CACHE_HOME=str(tmp_path / "xdg"))
