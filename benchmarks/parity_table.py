@@ -69,10 +69,12 @@ def main(argv=None) -> int:
         return run_in_scan(variants, offsets)
     runners = {label: {(1, 0): parity.MjxRunner(1, 0, **o), (1, 1): parity.MjxRunner(1, 1, **o)}
                for label, o in variants.items()}
-    rows = parity.compare(runners, control_timestep=0.05)
+    references = {}  # dm_control plays each scenario once for both tables
+    rows = parity.compare(runners, control_timestep=0.05, references=references)
     c_runners = {label: {(1, 0): parity.MujocoRunner(1, 0, **o)} for label, o in c_variants.items()}
     c_rows = {(r["scenario"], r["quantity"]): r for r in
-              parity.compare(c_runners, control_timestep=0.05, only=set(parity.PHYSICS_SCENARIOS))}
+              parity.compare(c_runners, control_timestep=0.05, only=set(parity.PHYSICS_SCENARIOS),
+                             references=references)}
     print("| scenario | quantity | dm_control | " + " | ".join([*variants, *c_variants]) + " | tolerance |")
     print("|---|---|---|" + "---|" * (len(variants) + len(c_variants)) + "---|")
     for r in rows:

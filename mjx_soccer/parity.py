@@ -180,6 +180,7 @@ class MjxRunner:
         from mjx_soccer.env import make
 
         self.env = make(home, away, **options)
+        self.control_timestep = self.env.cfg.control_timestep
         self._step = jax.jit(self.env.step)
         self._state = jax.jit(self.env.reset)(jax.random.PRNGKey(0))
 
@@ -239,6 +240,7 @@ class MujocoRunner:
         self.data = mujoco.MjData(self.model)
         self.layout = arena.make_layout(cfg, self.model)
         self.substeps = int(round(cfg.control_timestep / cfg.physics_timestep))
+        self.control_timestep = cfg.control_timestep
 
     def run(self, setup: Setup, actions: Callable[[int], np.ndarray], steps: int) -> Trace:
         m, d, lay = self.model, self.data, self.layout
@@ -444,14 +446,21 @@ def model_within(name: str, ours: float, ref: float) -> bool:
     return abs(ours - ref) <= MODEL_TOLERANCES[name] * abs(ref)
 
 
-def compare(runners: dict, control_timestep: float, only=None) -> list[dict]:
+def compare(runners: dict, control_timestep: float, only=None, references: dict | None = None) -> list[dict]:
     """Plays every scenario in dm_control and in each runner.
-    runners: label -> {(home, away): MjxRunner or MujocoRunner}.
+    runners: label -> {(home, away): MjxRunner or MujocoRunner}, each stepping control_timestep.
+    references: a dict that keeps dm_control's values per scenario, for another call to reuse.
 
     Returns one row per (scenario, quantity) with the reference value and each runner's value.
     """
+    for label, by_teams in runners.items():
+        for runner in by_teams.values():
+            if abs(runner.control_timestep - control_timestep) > 1e-9:
+                raise ValueError(f"control_timestep={control_timestep!r} is not allowed: runner {label!r} "
+                                 f"steps {runner.control_timestep!r} s")
     rows = []
     dm_envs = {}
+    references = {} if references is None else references
 
     def mean(run, setups, actions, steps, measure):
         per_setup = [measure(run(s, actions, steps)) for s in setups]
@@ -461,9 +470,12 @@ def compare(runners: dict, control_timestep: float, only=None) -> list[dict]:
         if only and name not in only:
             continue
         key = (home, away)
-        if key not in dm_envs:
-            dm_envs[key] = dm_control_env(home, away, control_timestep)
-        ref = mean(lambda *a: run_dm_control(dm_envs[key], *a), setups, actions, steps, measure)
+        if (name, control_timestep) not in references:
+            if key not in dm_envs:
+                dm_envs[key] = dm_control_env(home, away, control_timestep)
+            references[name, control_timestep] = mean(lambda *a: run_dm_control(dm_envs[key], *a), setups,
+                                                      actions, steps, measure)
+        ref = references[name, control_timestep]
         ours = {label: mean(r[key].run, setups, actions, steps, measure) for label, r in runners.items()}
         for q, v in ref.items():
             rows.append(dict(scenario=name, quantity=q, dm_control=float(v),
