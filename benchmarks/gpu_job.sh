@@ -98,6 +98,10 @@
 #   v1pair      issues 4, 6: the authors plan with features=v1 under /tmp/v1 (1v0 2 seeds 3M, its
 #               selection, 1v1 9M against it, its selection), so that authors and v1 1v1 face opponents
 #               selected the same way. About 12 minutes.
+#   authors1v1  issues 4, 6: 1v1 with features=authors against shipped:1v0 (v1, acting on its own
+#               observation: away_features), the ninth session's v1 run's shape and opponent (9M steps:
+#               75 %, H100), then its selection: the two observations against the same opponent.
+#               About 9 minutes.
 #   batch1v1    issue 3's 1v1 throughput target (>= 100k env steps/s): the 1v1 training chunk at
 #               4,096 matches and the same reuse (128 samples per env step) in fewer, larger
 #               updates: 64 x 8,192 (the runs' setting, 47,000 env steps/s), 32 x 16,384, 16 x
@@ -316,6 +320,14 @@ step "1v1 against shipped:1v0, 2 seeds (4,096 matches each, 64 x 8,192, 9M steps
 $TR stage=1v1 opponent=shipped:1v0 updates_per_iter=64 num_seeds=2 total_steps=9000000 run_dir=/tmp/cur/1v1s2 \
   2>&1 | quiet >> "$J/curriculum.log"
 [ "${SELECT:-1}" = 1 ] && select_run 1v1s2
+}
+
+authors1v1() {  # issues 4, 6: the authors' observation against the opponent the v1 1v1 run faced (the
+  # shipped 1v0 agent, trained with v1, acting on its own observation); predicted: above v1's 75 % at 9M
+step "1v1 features=authors against shipped:1v0 (4,096 matches, 64 x 8,192, 9M steps), then its selection"
+$TR stage=1v1 opponent=shipped:1v0 features=authors updates_per_iter=64 total_steps=9000000 \
+  run_dir=/tmp/cur/authors1v1 2>&1 | quiet >> "$J/curriculum.log"
+[ "${SELECT:-1}" = 1 ] && select_run authors1v1
 }
 
 batch1v1() {
@@ -579,6 +591,7 @@ case "$PLAN" in
   fast1v1) fast1v1 ;;
   bf16train) bf16train ;;
   v1pair) v1pair ;;
+  authors1v1) authors1v1 ;;
   select1v1) select_run 1v1 ;;
   select2v2) select_run 2v2 ;;
   learn) profile; learn256; payoff /tmp/cur/r256/snapshots; learn64; profile_more ;;

@@ -139,7 +139,8 @@ class TrainConfig:
     name; the same physics to float noise; runs before 2026-12-17 resume only with block_mass=false)."""
     features: str = EnvConfig.features
     """What the observation and the dense reward measure (EnvConfig's option): 'v1', as the shipped
-    agents were trained, or 'authors', as the authors' wrapper. The opponent must share it."""
+    agents were trained, or 'authors', as the authors' wrapper. A frozen opponent trained with the
+    other one acts on its own observation (EnvConfig.away_features, from its policy file)."""
     reward: str = "dense"
     time_limit: float | None = None
     eval_control_timestep: float = 0.05
@@ -229,11 +230,11 @@ class TrainConfig:
                       lean_carry=self.lean_carry, block_mass=self.block_mass, features=self.features)
         return EnvConfig(**(values | changes))
 
-    def eval_env_config(self) -> EnvConfig:
+    def eval_env_config(self, **changes) -> EnvConfig:
         """The arena of the run's evaluations and selection: eval_control_timestep and
         eval_physics_timestep (the training physics step when None)."""
         physics = self.physics_timestep if self.eval_physics_timestep is None else self.eval_physics_timestep
-        return self.env_config(control_timestep=self.eval_control_timestep, physics_timestep=physics)
+        return self.env_config(**(dict(control_timestep=self.eval_control_timestep, physics_timestep=physics) | changes))
 
     def td3_config(self) -> TD3Config:
         return TD3Config(actor_lr=self.actor_lr, critic_lr=self.critic_lr, gamma=self.gamma, tau=self.tau,

@@ -8,6 +8,7 @@ red), with the score and the match clock on screen. Writes out/match_<i>.mp4 and
 
 HOME and AWAY are run directories (their selected agent or team), policy files or FILE@I, as
 `opponent=` takes them; format=1v0 needs HOME only, and 1v1/2v2 without AWAY is self-play.
+Each team acts on the observation its agents were trained with (`features`: v1 or authors).
 Rendering is headless: MUJOCO_GL=egl (the default here) needs libEGL, from the NVIDIA driver or
 Mesa (Debian/Ubuntu: libegl1 libgl1-mesa-dri); MUJOCO_GL=osmesa needs libosmesa6. A machine
 without the backend's library gets a one-line error (exit code 2).
@@ -117,8 +118,8 @@ def rollout(env, home_net, away_net, home, away, key, matches: int, steps: int) 
 
     cfg = env.cfg
 
-    def act(obs):
-        return match_actions(home_net, away_net, home, away, obs, cfg.home, cfg.away)
+    def act(s):
+        return match_actions(home_net, away_net, home, away, s.obs, cfg.home, cfg.away, s.away_view(cfg.home))
 
     def record(s, gh, ga):
         return {"qpos": s.data.qpos, "pitch": s.pitch, "clock": s.t * cfg.control_timestep,
@@ -131,7 +132,7 @@ def rollout(env, home_net, away_net, home, away, key, matches: int, steps: int) 
 
         def body(c, _):
             s, gh, ga = c
-            s = jax.vmap(env.step)(s, act(s.obs))
+            s = jax.vmap(env.step)(s, act(s))
             gh, ga = gh + s.metrics["goals/home"], ga + s.metrics["goals/away"]
             return (s, gh, ga), record(s, gh, ga)
 
@@ -292,25 +293,40 @@ def write_gif(frames, path: str, fps: float) -> None:
         imgs[0].save(tmp, format="GIF", save_all=True, append_images=imgs[1:], duration=int(1000 / fps), loop=0)
 
 
-def render(home_spec: str, away_spec: str | None, cfg: RenderConfig, log=print) -> dict:
-    import jax
-
-    from mjx_soccer.agents.policy import load_playing_team, spec_features
-    from mjx_soccer.env import SoccerEnv
+def match_config(home_spec: str, away_spec: str | None, cfg: RenderConfig):
+    """The EnvConfig of the rendered matches: cfg's format and steps, each team acting on the
+    observation its agents were trained with (features, away_features). ConfigError naming the side."""
+    from mjx_soccer.agents.policy import spec_features
     from mjx_soccer.env.config import EnvConfig
 
+    def observation(spec, side):
+        try:
+            return spec_features(spec)
+        except (OSError, ValueError, KeyError) as e:
+            raise ConfigError(f"{side} {str(e).splitlines()[0]}") from None
+
     h, a = int(cfg.format[0]), int(cfg.format[2])
+    features = observation(home_spec, "HOME")
+    away_features = (observation(away_spec, "AWAY") if away_spec else features) if a else None
     try:
-        features = spec_features(home_spec)  # the home team's observation; the away team must share it
-    except (OSError, ValueError, KeyError) as e:
-        raise ConfigError(f"HOME {str(e).splitlines()[0]}") from None
-    try:
-        env = SoccerEnv(EnvConfig(home=h, away=a, control_timestep=cfg.control_timestep, time_limit=cfg.time_limit,
-                                  features=features))
+        return EnvConfig(home=h, away=a, control_timestep=cfg.control_timestep, time_limit=cfg.time_limit,
+                         features=features, away_features=away_features)
     except ValueError as e:
         raise ConfigError(str(e).splitlines()[0]) from None
 
+
+def render(home_spec: str, away_spec: str | None, cfg: RenderConfig, log=print) -> dict:
+    import jax
+
+    from mjx_soccer.agents.policy import load_playing_team
+    from mjx_soccer.env import SoccerEnv
+
+    env_cfg = match_config(home_spec, away_spec, cfg)
+    h, a = env_cfg.home, env_cfg.away
+    env = SoccerEnv(env_cfg)
+
     def team(spec, size, n_opponents, side):
+        features = env_cfg.away_features if side == "AWAY" else env_cfg.features
         try:
             return load_playing_team(spec, size, n_opponents, features)
         except (OSError, ValueError, KeyError) as e:
@@ -350,6 +366,7 @@ def render(home_spec: str, away_spec: str | None, cfg: RenderConfig, log=print) 
     finally:
         painter.close()
     report = {"home": home_spec, "away": away_spec, "home_agents": home_names, "away_agents": away_names,
+              "features": {"home": env_cfg.features, "away": env_cfg.away_features},
               "config": dataclasses.asdict(cfg), "fps": fps, "width": cfg.width, "height": cfg.height,
               "videos": videos}
     from mjx_soccer.checkpoint import write_json

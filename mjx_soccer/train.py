@@ -48,9 +48,16 @@ def load_opponents(cfg: TrainConfig):
                           f"(python -m mjx_soccer.select RUN_DIR), a {prev} policy file or shipped:{prev}")
     from mjx_soccer.agents.policy import load_playing_team
     try:
-        return load_playing_team(cfg.opponent, away, home, cfg.features)
+        return load_playing_team(cfg.opponent, away, home)
     except (OSError, ValueError, KeyError) as e:
         raise ConfigError(f"opponent={str(e).splitlines()[0]}") from None
+
+
+def opponent_features(cfg: TrainConfig) -> str | None:
+    """The features (EnvConfig.features) cfg.opponent's agents were trained with, which they act on
+    whatever cfg.features is (EnvConfig.away_features); None in 1v0. Call after load_opponents."""
+    from mjx_soccer.agents.policy import spec_features
+    return spec_features(cfg.opponent) if cfg.teams[1] else None
 
 
 def check_memory(cfg: TrainConfig, trainer) -> None:
@@ -106,7 +113,7 @@ def run(cfg: TrainConfig, *, max_chunks: int | None = None, log=print) -> dict:
             raise ConfigError(f"run_dir={run_dir!r} holds a run with other settings ({', '.join(changed)}): "
                               f"use the same settings to resume or another run_dir")
     try:
-        trainer = Trainer(cfg, opponent_net)
+        trainer = Trainer(cfg, opponent_net, opponent_features=opponent_features(cfg))
     except ValueError as e:  # devices that do not divide the sizes: refused before anything is written
         raise ConfigError(str(e)) from None
     check_memory(cfg, trainer)
@@ -220,7 +227,7 @@ def _meta(cfg: TrainConfig, trainer, env_steps: int, opponent_names: list[str]) 
             "num_learners": trainer.num_learners, "axes": list(RUN_AXES), **net_meta(trainer.net),
             "control_timestep": cfg.control_timestep, "physics_timestep": cfg.physics_timestep,
             "features": cfg.features, "opponent": cfg.opponent,
-            "opponent_names": opponent_names}
+            "opponent_names": opponent_names, "opponent_features": trainer.opponent_features}
 
 
 def scalars(row: dict) -> dict[str, float]:

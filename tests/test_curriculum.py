@@ -64,7 +64,7 @@ def test_curriculum_rerun_keeps_finished_stages(curriculum_run):
 @pytest.mark.slow
 def test_curriculum_features_reach_every_stage_and_its_selection(tmp_path):
     """features=authors, as benchmarks/gpu_job.sh's `authors` plan runs it: every stage trains with
-    it, 1v1 takes the 1v0 selection as its opponent (load_team refuses one of other features), and
+    it, 1v1 takes the 1v0 selection (trained with the same features) as its opponent, and
     each stage's final and selected policies record it. Trained at 1/120 s with evaluations at
     0.005 s (as plan fast1v1): the selection's matches play in the evaluations' arena."""
     root = str(tmp_path)

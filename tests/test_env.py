@@ -133,6 +133,8 @@ def test_same_key_same_result(compiled):
     (dict(home=1, away=1, kickable_distance=1.5), "kickable_distance=1.5 is not allowed: a normalised distance"),
     (dict(home=1, away=1, spawn_ratio=1.0), "spawn_ratio=1.0 is not allowed: a fraction in (0, 1)"),
     (dict(home=1, away=1, kickoff_candidates=0), "kickoff_candidates=0 is not allowed: a positive integer"),
+    (dict(home=1, away=1, away_features="paper"), "away_features='paper' is not allowed: None or one of ('v1', 'authors')"),
+    (dict(home=1, away=0, away_features="v1"), "away_features='v1' is not allowed: None in a 1v0 match (no away team)"),
 ])
 def test_bad_arguments_are_named(kwargs, needle):
     with pytest.raises(ValueError) as err:
@@ -347,6 +349,39 @@ def test_authors_features_measure_the_field_and_flag_kickable_a_step_late(compil
     assert float(c.step(s2, still(c)).obs[0, 17]) == 1.0
     far = c.step(placed(c, Setup(((0.0, 0.0, 0.0),), (1.5, 0.0, 0.35))), still(c))  # v1 would pay beta
     assert not bool(far.kickable_ever[0]) and abs(float(far.reward[0]) + 0.1) < 1e-3
+
+
+def test_an_away_team_of_other_features_acts_on_its_own_observation(compiled):
+    """away_features: obs, rewards and kickable flags stay `features`' (here the authors'), while
+    away_obs and away_kickable_ever are what an env of the away team's features (v1) has for the
+    same physics: at a kick-off (the away walker 1.5 m from the ball: kickable under v1's 1.8 m,
+    not the authors' 1.35 m), over steps, and through a goal's auto-reset. Without the option
+    away_obs is empty and away_view gives obs's away rows."""
+    mixed, v1 = compiled(1, 1, features="authors", away_features="v1"), compiled(1, 1)
+    setup = Setup(((0.0, -8.0, 0.0), (0.0, 0.0, 0.0)), (1.5, 0.0, 0.35))
+    a, b = placed(mixed, setup), placed(v1, setup)
+    assert mixed.env.cfg.other_away_features == "v1" and v1.env.cfg.other_away_features is None
+    assert b.away_obs.shape == (0, v1.env.observation_size) and b.away_kickable_ever.shape == (0,)
+    np.testing.assert_array_equal(np.asarray(b.away_view(1)), np.asarray(b.obs[1:]))
+
+    def same_view(a, b):
+        np.testing.assert_allclose(np.asarray(a.data.qpos), np.asarray(b.data.qpos), atol=1e-5)
+        np.testing.assert_allclose(np.asarray(a.away_view(1)), np.asarray(b.obs[1:]), atol=1e-5)
+        np.testing.assert_array_equal(np.asarray(a.away_kickable_ever), np.asarray(b.kickable_ever))
+
+    same_view(a, b)
+    assert a.away_obs.shape == (1, v1.env.observation_size) and float(a.away_obs[0, 17]) == 1.0
+    assert not bool(a.kickable_ever[1]) and bool(a.away_kickable_ever[1])  # the authors' 1.35 m, v1's 1.8 m
+    np.testing.assert_allclose(float(a.obs[1, 0]), 1.5 / (2 * math.hypot(*FIELD)), atol=1e-4)  # the authors' obs
+    actions = jnp.array([[1.0, 0.3], [0.5, -0.2]])
+    for _ in range(3):
+        a, b = mixed.step(a, actions), v1.step(b, actions)
+        same_view(a, b)
+    assert not np.allclose(np.asarray(a.obs[1]), np.asarray(a.away_obs[0]), atol=1e-3)
+    goal = Setup(((0.0, -8.0, 0.0), (0.0, 8.0, math.pi)), (PITCH[0] - 1.0, 0.0, 0.35))
+    a, b = mixed.step(placed(mixed, goal), still(mixed)), v1.step(placed(v1, goal), still(v1))
+    assert bool(a.terminated) and int(a.t) == 0  # auto-reset to the same fresh kick-off
+    same_view(a, b)
 
 
 def test_throw_in_moves_the_ball_inwards(compiled):

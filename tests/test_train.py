@@ -118,8 +118,6 @@ def _tensorboard_scalars(logdir: str) -> dict[str, list[tuple[int, float]]]:
     (["stage=1v1", "opponent=shipped:1v0@1"], "opponent='shipped:1v0@1': the index after @ must be an agent index below 1"),
     (["stage=1v1", f"opponent={ROOT}/configs"],
      f"opponent='{ROOT}/configs' is a directory without selected.msgpack: run `python -m mjx_soccer.select"),
-    (["stage=1v1", "features=authors", "opponent=shipped:1v0"],
-     "opponent='shipped:1v0' was trained with features='v1', not the features='authors' of this match"),
 ])
 def test_bad_overrides_exit_2_with_one_line(args, needle, capsys):
     assert train.main(args) == 2
@@ -184,6 +182,45 @@ def test_arena_options_reach_the_env():
     assert parse_overrides(["stage=1v0"]).env_config().ls_iterations == 2
     assert parse_overrides(["stage=1v0", "ls_iterations=4"]).env_config(control_timestep=0.05).ls_iterations == 4
     assert parse_overrides(["physics_timestep=1/120"]).env_config().n_substeps == 6  # a fraction, exactly
+
+
+def test_a_frozen_opponent_of_other_features_acts_on_its_own_observation():
+    """stage=1v1 features=authors against the shipped 1v0 agent (trained with v1): the run's env
+    and its evaluations keep the authors' observation for the learner and the buffers and give
+    the opponent its own (EnvConfig.away_features, from the policy file); the loop's opponent
+    actions are the frozen actor's on away_obs, not on the learner's observation."""
+    from jax.sharding import PartitionSpec as P
+
+    from mjx_soccer.agents.networks import init_params
+    from mjx_soccer.agents.policy import team_actions
+    from mjx_soccer.train import load_opponents, opponent_features
+    from mjx_soccer.training.loop import AXIS, Trainer, _spec
+
+    cfg = parse_overrides(["stage=1v1", "preset=smoke", "features=authors"])
+    opponents, net, _ = load_opponents(cfg)
+    assert opponent_features(cfg) == "v1" and opponent_features(parse_overrides(["stage=1v0"])) is None
+    trainer = Trainer(cfg, net, opponent_features=opponent_features(cfg))
+    assert trainer.env.cfg.features == trainer.matches.env.cfg.features == "authors"
+    assert trainer.env.cfg.away_features == trainer.matches.env.cfg.away_features == "v1"
+    assert Trainer(parse_overrides(["stage=1v1", "preset=smoke"]), net).env.cfg.other_away_features is None
+
+    def act(r):
+        keys = jax.vmap(lambda k: jax.random.split(k, 3)[1])(r.key)
+        return trainer._actions(r, keys, opponents), r.env.away_obs, r.env.obs
+
+    runner = trainer.init(jax.random.PRNGKey(0))
+    acts, away_obs, obs = jax.jit(lambda r: trainer._on_devices(act, (r,), (_spec(r),), (P(AXIS),) * 3))(runner)
+    want = team_actions(net, opponents, away_obs, n_opponents=1, n_teammates=0)
+    np.testing.assert_allclose(np.asarray(acts[..., 1:, :]), np.asarray(want), atol=1e-6)
+    on_theirs = team_actions(net, opponents, obs[..., 1:, :], n_opponents=1, n_teammates=0)
+    assert not np.allclose(np.asarray(want), np.asarray(on_theirs), atol=1e-3)
+    # The evaluations' matches (and the selection's, built the same way) act on away_obs too.
+    matches = trainer.matches
+    home = jax.tree.map(lambda x: x[None, None], init_params(trainer.net, jax.random.PRNGKey(1))[0])  # [P, 1, ...]
+    state = jax.jit(jax.vmap(jax.vmap(matches.env.reset)))(jax.random.split(jax.random.PRNGKey(2), (1, 3)))
+    got = matches._actions(home, jax.tree.map(lambda x: x[None], opponents), state)[..., 1:, :]
+    np.testing.assert_allclose(np.asarray(got), np.asarray(team_actions(net, opponents, state.away_obs, 1, 0)),
+                               atol=1e-6)
 
 
 def test_evaluations_play_in_the_chosen_physics_step():

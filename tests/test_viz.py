@@ -180,17 +180,21 @@ def test_render_bad_sources_exit_2_naming_the_side(args, needle, capsys):
     assert needle in err and "\n" not in err and "Traceback" not in err
 
 
-def test_render_refuses_teams_trained_on_two_observations(tmp_path, capsys):
+def test_render_gives_each_team_the_observation_it_was_trained_with(tmp_path):
+    """A home team trained with v1 against an away team trained with the authors' features: the
+    match keeps each team's (EnvConfig.features and away_features); self-play and 1v0 have one."""
     from mjx_soccer import render
     from mjx_soccer.agents import policy
 
     params, net, meta, names = policy.load_spec("shipped:1v0")
     other = str(tmp_path / "authors.msgpack")
     policy.save_agents(other, params, net, names, {**meta, "features": "authors"})
-    assert render.main(["shipped:1v0", other, "format=1v1"]) == 2
-    err = capsys.readouterr().err.strip()
-    assert f"AWAY {other!r} was trained with features='authors', not the features='v1' of this match" in err
-    assert "\n" not in err and "Traceback" not in err
+    fmt = lambda f: render.RenderConfig(format=f)  # noqa: E731
+    mixed = render.match_config("shipped:1v0", other, fmt("1v1"))
+    assert (mixed.features, mixed.away_features, mixed.other_away_features) == ("v1", "authors", "authors")
+    assert (render.match_config(other, None, fmt("1v1")).other_away_features,
+            render.match_config(other, None, fmt("1v0")).away_features) == (None, None)
+    assert render.match_config(other, None, fmt("1v1")).features == "authors"
 
 
 def _one_error_line(capsys) -> str:

@@ -60,13 +60,15 @@ def team_actions(net: NetworkConfig, params, obs: jax.Array, n_opponents: int, n
 
 
 def match_actions(home_net: NetworkConfig, away_net: NetworkConfig | None, home, away, obs: jax.Array,
-                  n_home: int, n_away: int) -> jax.Array:
+                  n_home: int, n_away: int, away_obs: jax.Array | None = None) -> jax.Array:
     """Deterministic actions of both teams of a match: obs f32[..., n_home + n_away, D] (home
-    players first, as the env orders them) -> f32[..., n_home + n_away, action_dim]."""
+    players first, as the env orders them) -> f32[..., n_home + n_away, action_dim]. away_obs:
+    f32[..., n_away, D], what the away team acts on instead of obs's away rows (EnvState.away_view)."""
     acts = team_actions(home_net, home, obs[..., :n_home, :], n_opponents=n_away, n_teammates=n_home - 1)
     if not n_away:
         return acts
-    away_acts = team_actions(away_net, away, obs[..., n_home:, :], n_opponents=n_home, n_teammates=n_away - 1)
+    away_obs = obs[..., n_home:, :] if away_obs is None else away_obs
+    away_acts = team_actions(away_net, away, away_obs, n_opponents=n_home, n_teammates=n_away - 1)
     return jnp.concatenate([acts, away_acts], axis=-2)
 
 

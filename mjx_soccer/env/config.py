@@ -121,6 +121,12 @@ class EnvConfig:
     direction, vectors from the player, the flag including this step and the kick-off. Both
     reward with the paper's Eq. 2 and its kickable test d <= lambda: the wrapper's simple_v2 drops
     the -dd term once the ball was kickable and tests d < lambda."""
+    away_features: str | None = None
+    """The features of the away team's own observation, `EnvState.away_obs`, for away policies
+    trained with other features than `features` (a frozen opponent of the other observation, such
+    as the shipped v1 agents in a features='authors' run): they act on away_obs, while `obs`, the
+    rewards and every replay buffer keep `features`. None (or `features` itself): away_obs is empty
+    and every policy reads obs (`EnvState.away_view`)."""
     kickable_distance: float = 0.03
     """lambda: normalised player-ball distance under which the ball is kickable."""
     spawn_ratio: float = 0.6
@@ -157,6 +163,11 @@ class EnvConfig:
             _fail("solver", self.solver, f"one of {SOLVERS}")
         if self.features not in FEATURES:
             _fail("features", self.features, f"one of {FEATURES}")
+        if self.away_features is not None:
+            if self.away_features not in FEATURES:
+                _fail("away_features", self.away_features, f"None or one of {FEATURES}")
+            if not self.away:
+                _fail("away_features", self.away_features, f"None in a {self.home}v0 match (no away team)")
         if self.impl not in IMPLS:
             _fail("impl", self.impl, f"one of {IMPLS} (MuJoCo Warp is not supported)")
         for name in ("solver_iterations", "ls_iterations"):
@@ -202,6 +213,11 @@ class EnvConfig:
     @property
     def observation_size(self) -> int:
         return 18 + 6 * (self.num_players - 1)
+
+    @property
+    def other_away_features(self) -> str | None:
+        """away_features where it differs from features (the env then keeps away_obs), else None."""
+        return self.away_features if self.away_features not in (None, self.features) else None
 
     @property
     def pitch_range(self) -> tuple[tuple[float, float], tuple[float, float]]:

@@ -6,7 +6,9 @@ death: terminated), registers the first ball touch, throws the ball in when it l
 (at the start of the next step, as dm_control), truncates at the time limit and auto-resets a
 finished match with a fresh kick-off, keeping the pre-reset observation in `next_obs`. A match
 whose physics goes non-finite is reset the same way and marked truncated, with zero reward and
-statistics and its last finite observation in `next_obs`.
+statistics and its last finite observation in `next_obs`. With EnvConfig.away_features the state
+also keeps `away_obs`, the away players' observation in those features, for away policies trained
+with them (`EnvState.away_view` gives what the away team acts on either way).
 """
 
 from __future__ import annotations
@@ -39,12 +41,14 @@ class EnvState:
     # (with lean_carry they are never updated: mjx.make_data's, from the first reset)
     obs: jax.Array  # f32[A, D] observation to act on (after an auto-reset, the new kick-off's)
     next_obs: jax.Array  # f32[A, D] observation the last step reached, before any auto-reset
+    away_obs: jax.Array  # f32[away, D]: the away players' obs in EnvConfig.away_features (else [0, D])
     reward: jax.Array  # f32[A]
     terminated: jax.Array  # bool: a goal ended the match (do not bootstrap)
     truncated: jax.Array  # bool: time limit or non-finite physics (bootstrap from next_obs)
     t: jax.Array  # i32: control steps played in the current match
     pitch: jax.Array  # f32[2]: pitch half-extents (length, width) of this match
     kickable_ever: jax.Array  # bool[A]: the ball has been kickable for the player this match
+    away_kickable_ever: jax.Array  # bool[A]: the same as away_features counts it (else bool[0])
     prev_d: jax.Array  # f32[A]: normalised player-ball distance at the last step
     prev_big_d: jax.Array  # f32[2]: normalised ball distance to the goal each team scores in
     last_hit: jax.Array  # i32: last player to touch the ball, -1 for none since kick-off/throw-in
@@ -57,6 +61,11 @@ class EnvState:
 
     def replace(self, **changes) -> "EnvState":
         return dataclasses.replace(self, **changes)
+
+    def away_view(self, home: int) -> jax.Array:
+        """f32[..., away, D]: what the away team's policies act on, of a state with any leading
+        axes: away_obs where the env keeps one (EnvConfig.away_features), else obs's away rows."""
+        return self.away_obs if self.away_obs.shape[-2] else self.obs[..., home:, :]
 
 
 class SoccerEnv:
@@ -195,16 +204,35 @@ class SoccerEnv:
         # The authors' wrapper counts nothing kickable at kick-off; v1 counts a ball within reach.
         kickable = jnp.zeros_like(d, bool) if self.cfg.features == "authors" else d <= self.cfg.kickable_distance
         observation = obs_lib.observe(lay, k, pitch, kickable, self.cfg.features)
+        away_obs, away_kickable = self._away_observation(k, pitch, None)
         a = self.num_players
         return EnvState(
-            data=data, obs=observation, next_obs=observation, reward=jnp.zeros(a),
+            data=data, obs=observation, next_obs=observation, away_obs=away_obs, reward=jnp.zeros(a),
             terminated=jnp.zeros((), bool), truncated=jnp.zeros((), bool), t=jnp.zeros((), jnp.int32),
-            pitch=pitch, kickable_ever=kickable, prev_d=d, prev_big_d=big_d,
+            pitch=pitch, kickable_ever=kickable, away_kickable_ever=away_kickable, prev_d=d, prev_big_d=big_d,
             last_hit=jnp.full((), -1, jnp.int32), dist_since_hit=jnp.zeros(()),
             dist_between_hits=jnp.full((), -1.0, jnp.float32), prev_ball_pos=data.qpos[lay.ball_qpos:lay.ball_qpos + 3],
             nonfinite_resets=nonfinite_resets, key=key,
             metrics={name: jnp.zeros(()) for name in METRIC_NAMES},
         )
+
+    def _away_observation(self, k: obs_lib.Kinematics, pitch: jax.Array, kickable_before: jax.Array | None):
+        """(away_obs, away_kickable_ever) under EnvConfig.other_away_features, empty without one:
+        the away players' observation and every player's kickable flags as those features count
+        them (their diagonal, and the authors' flag of the previous step and none at kick-off).
+        kickable_before: the flags before this step; None at a kick-off."""
+        f = self.cfg.other_away_features
+        if f is None:
+            return jnp.zeros((0, self.observation_size)), jnp.zeros((0,), bool)
+        d, _ = reward_lib.distances(self.layout, k, pitch, f)
+        near = d <= self.cfg.kickable_distance
+        if kickable_before is None:
+            ever = jnp.zeros_like(near) if f == "authors" else near
+            seen = ever
+        else:
+            ever = kickable_before | near
+            seen = kickable_before if f == "authors" else ever
+        return obs_lib.observe(self.layout, k, pitch, seen, f)[self.cfg.home:], ever
 
     # Step.
     def _check_actions(self, actions: jax.Array) -> None:
@@ -308,6 +336,7 @@ class SoccerEnv:
         # The authors' wrapper observes before it rewards: its flag is the previous step's.
         observation = obs_lib.observe(lay, k, state.pitch, state.kickable_ever if cfg.features == "authors"
                                       else kickable_ever, cfg.features)
+        away_obs, away_kickable_ever = self._away_observation(k, state.pitch, state.away_kickable_ever)
 
         # Ball-touch bookkeeping (dm_control SoccerBall.after_step) and behaviour statistics.
         ball_pos = k.ball_pos
@@ -334,10 +363,12 @@ class SoccerEnv:
         t = state.t + 1
         truncated = ((t >= cfg.max_episode_steps) & ~terminated) | ~finite
         observation = jnp.where(finite, observation, state.obs)
+        away_obs = jnp.where(finite, away_obs, state.away_obs)
         rew = jnp.where(finite, rew, 0.0)
         stepped = EnvState(
-            data=data, obs=observation, next_obs=observation, reward=rew, terminated=terminated,
-            truncated=truncated, t=t, pitch=state.pitch, kickable_ever=kickable_ever, prev_d=d,
+            data=data, obs=observation, next_obs=observation, away_obs=away_obs, reward=rew, terminated=terminated,
+            truncated=truncated, t=t, pitch=state.pitch, kickable_ever=kickable_ever,
+            away_kickable_ever=away_kickable_ever, prev_d=d,
             prev_big_d=big_d, last_hit=jnp.where(hit, first, last_hit), dist_since_hit=dist_since,
             dist_between_hits=dist_between, prev_ball_pos=ball_pos,
             nonfinite_resets=state.nonfinite_resets + (~finite).astype(jnp.int32), key=key, metrics=metrics)

@@ -56,10 +56,10 @@ class Matches:
         pairings = jax.tree.leaves(home)[0].shape[0]
         return self._play(home, away, key, episodes, self.slots_per_pairing(pairings, episodes))
 
-    def _actions(self, home, away, obs):  # params [pairings, ...], obs [pairings, k, P, D]
+    def _actions(self, home, away, state):  # params [pairings, ...], state [pairings, k]
         cfg = self.env.cfg
         return jax.vmap(functools.partial(match_actions, self.home_net, self.away_net, n_home=cfg.home,
-                                          n_away=cfg.away))(home, away, obs)
+                                          n_away=cfg.away))(home, away, state.obs, away_obs=state.away_view(cfg.home))
 
     def play(self, home, away, key, episodes: int, k: int):
         """The matches as a traceable function (k slots per pairing), for use inside other programs."""
@@ -77,7 +77,7 @@ class Matches:
         )
 
         def body(c):
-            s = vmap_matches(env.step, 2)(c["state"], self._actions(home, away, c["state"].obs))
+            s = vmap_matches(env.step, 2)(c["state"], self._actions(home, away, c["state"]))
             done = s.terminated | s.truncated
             m = s.metrics
             cur = {"length": c["current"]["length"] + 1.0}

@@ -218,11 +218,12 @@ def select(run_dir: str, cfg: SelectionConfig = SelectionConfig(), log=print) ->
     env_cfg = train_cfg.eval_env_config()
 
     # 2. The training task.
-    from mjx_soccer.train import load_opponents
+    from mjx_soccer.train import load_opponents, opponent_features
     opponent, opponent_net, opponent_names = load_opponents(train_cfg)
     n = len(names)
     log(f"[select {stage}] {n} pool {'teams' if stage == '2v2' else 'agents'} x {cfg.task_episodes} task matches")
-    task = Matches(env_cfg, net, opponent_net, slots=cfg.slots)
+    task = Matches(train_cfg.eval_env_config(away_features=opponent_features(train_cfg)), net, opponent_net,
+                   slots=cfg.slots)
     home = gather(params, pool.units)
     away = None if opponent is None else jax.tree.map(lambda x: jnp.broadcast_to(x, (n,) + x.shape), opponent)
     r = jax.device_get(task(home, away, jax.random.fold_in(key, 0), cfg.task_episodes))

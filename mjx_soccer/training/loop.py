@@ -105,15 +105,19 @@ def _device_key(key: jax.Array) -> jax.Array:
 class Trainer:
     """The static parts of a run: env, networks and the compiled functions built from them."""
 
-    def __init__(self, cfg: TrainConfig, opponent_net: NetworkConfig | None = None, simulate_devices: bool = False):
+    def __init__(self, cfg: TrainConfig, opponent_net: NetworkConfig | None = None, simulate_devices: bool = False,
+                 opponent_features: str | None = None):
         """opponent_net: the frozen opponents' architecture (default: the previous stage's, with
-        cfg's layer sizes: a 1v0 network in 1v1, a 1v1 network in 2v2).
+        cfg's layer sizes: a 1v0 network in 1v1, a 1v1 network in 2v2). opponent_features: the
+        observation they were trained with (EnvConfig.features; None: cfg.features), which they act
+        on (EnvConfig.away_features) while the learners, rewards and buffers keep cfg.features.
 
         simulate_devices: run the cfg.devices shares on the first device as a vmap over the
         device axis (the same program, keys and collectives as shard_map): the single-device
         run of the same total batch that sharded training must match."""
         self.cfg = cfg
-        self.env = SoccerEnv(cfg.env_config())
+        self.opponent_features = opponent_features
+        self.env = SoccerEnv(cfg.env_config(away_features=opponent_features if cfg.teams[1] else None))
         home, away = cfg.teams
         self.num_learners, self.num_opponents = home, away
         self.net = NetworkConfig(head_sizes=cfg.head_sizes, trunk_sizes=cfg.trunk_sizes, n_opponents=away,
@@ -134,7 +138,7 @@ class Trainer:
         self.mesh = Mesh(np.array(visible[:1] if simulate_devices else visible[:self.num_devices]), (AXIS,))
         self.local_envs = cfg.num_envs // self.num_devices
         self.agent = TD3(self.net, cfg.td3_config(), axis_name=AXIS)
-        self.matches = Matches(cfg.eval_env_config(), self.net, opponent_net)
+        self.matches = Matches(cfg.eval_env_config(away_features=self.env.cfg.away_features), self.net, opponent_net)
         self.train_chunk = jax.jit(self._train_chunk, donate_argnums=0)
         # iteration as one jitted function: _iterations' eval_shape of it and its loop body then
         # share one trace (jit caches it by argument shapes); tracing it twice made a 2v2 smoke
@@ -252,7 +256,7 @@ class Trainer:
 
         acts = jax.vmap(one_seed)(runner.learners.actor, obs, jax.vmap(_device_key)(keys))
         if self.num_opponents:
-            opp = team_actions(self.opponent_net, opponents, obs[:, :, L:], n_opponents=L,
+            opp = team_actions(self.opponent_net, opponents, runner.env.away_view(L), n_opponents=L,
                                n_teammates=self.num_opponents - 1)
             acts = jnp.concatenate([acts, opp], axis=2)
         return acts
