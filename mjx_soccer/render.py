@@ -315,27 +315,33 @@ def match_config(home_spec: str, away_spec: str | None, cfg: RenderConfig):
         raise ConfigError(str(e).splitlines()[0]) from None
 
 
-def render(home_spec: str, away_spec: str | None, cfg: RenderConfig, log=print) -> dict:
-    import jax
-
+def match_teams(home_spec: str, away_spec: str | None, env_cfg) -> tuple:
+    """(home, home_net, home_names, away, away_net, away_names) of match_config's matches: each
+    team loaded for the observation it acts on (away: None, None, [] in 1v0; HOME plays both
+    sides without AWAY). ConfigError naming the side."""
     from mjx_soccer.agents.policy import load_playing_team
-    from mjx_soccer.env import SoccerEnv
 
-    env_cfg = match_config(home_spec, away_spec, cfg)
-    h, a = env_cfg.home, env_cfg.away
-    env = SoccerEnv(env_cfg)
-
-    def team(spec, size, n_opponents, side):
-        features = env_cfg.away_features if side == "AWAY" else env_cfg.features
+    def team(spec, size, n_opponents, side, features):
         try:
             return load_playing_team(spec, size, n_opponents, features)
         except (OSError, ValueError, KeyError) as e:
             raise ConfigError(f"{side} {str(e).splitlines()[0]}") from None
 
-    home, home_net, home_names = team(home_spec, h, a, "HOME")
-    away, away_net, away_names = None, None, []
-    if a:
-        away, away_net, away_names = team(away_spec or home_spec, a, h, "AWAY")
+    h, a = env_cfg.home, env_cfg.away
+    home = team(home_spec, h, a, "HOME", env_cfg.features)
+    away = team(away_spec or home_spec, a, h, "AWAY", env_cfg.away_features) if a else (None, None, [])
+    return home + away
+
+
+def render(home_spec: str, away_spec: str | None, cfg: RenderConfig, log=print) -> dict:
+    import jax
+
+    from mjx_soccer.env import SoccerEnv
+
+    env_cfg = match_config(home_spec, away_spec, cfg)
+    a = env_cfg.away
+    env = SoccerEnv(env_cfg)
+    home, home_net, home_names, away, away_net, away_names = match_teams(home_spec, away_spec, env_cfg)
     traj = rollout(env, home_net, away_net, home, away, jax.random.PRNGKey(cfg.seed), cfg.matches, cfg.steps)
     os.makedirs(cfg.out, exist_ok=True)
     painter = Painter(env, cfg.width, cfg.height, cfg.camera)

@@ -2,7 +2,8 @@
 
 Trains one curriculum stage as one compiled loop and writes a run directory:
 
-    config.json          the resolved configuration (layout.json: the device count it runs on)
+    config.json          the resolved configuration (layout.json: the device count it runs on, and
+                         the opponent's own observation where it differs: away_features)
     metrics.jsonl        one line per chunk: env steps, steps/s, losses, episodes, evaluation
     tensorboard/         the same scalars as TensorBoard events (tensorboard --logdir RUN_DIR)
     sessions.jsonl       one line per start or resume: time, device, jax version
@@ -23,14 +24,21 @@ import time
 from mjx_soccer.cli import command
 from mjx_soccer.config import (RESUME_FREE, ConfigError, TrainConfig, json_value_fits, parse_overrides,
                                read_json_file, read_run_config, to_dict)
+from mjx_soccer.env.config import FEATURES
 
 
-def _layout_devices(layout) -> int:
-    """A layout.json's device count (read_json_file's check)."""
+def _layout(layout) -> tuple[int, str | None]:
+    """A layout.json's (device count, away_features) (read_json_file's check): what the
+    checkpoint's shapes depend on besides config.json. away_features is the frozen opponent's
+    observation where it differs from the run's (EnvConfig.other_away_features; None in runs
+    from before it was recorded, whose opponents had to share the run's)."""
     devices = layout["devices"]
     if not json_value_fits(int, devices) or devices < 1:
         raise ValueError(f"devices={devices!r} is not a positive integer")
-    return devices
+    away = layout.get("away_features")
+    if away not in (None,) + FEATURES:
+        raise ValueError(f"away_features={away!r} is not None or one of {FEATURES}")
+    return devices, away
 
 
 def load_opponents(cfg: TrainConfig):
@@ -122,13 +130,18 @@ def run(cfg: TrainConfig, *, max_chunks: int | None = None, log=print) -> dict:
     if primary:
         checkpoint.write_json(config_path, to_dict(cfg))
     layout_path = os.path.join(run_dir, "layout.json")  # the checkpoint's shapes depend on the device count
+    away = trainer.env.cfg.other_away_features  # and on whether the opponent keeps an observation of its own
     if os.path.exists(layout_path):
-        saved = read_json_file(layout_path, 'a run\'s layout.json ({"devices": N})', _layout_devices)
+        saved, saved_away = read_json_file(layout_path, 'a run\'s layout.json ({"devices": N})', _layout)
         if saved != trainer.num_devices:
             raise ConfigError(f"run_dir={run_dir!r} was trained on {saved} devices, this machine gives "
                               f"{trainer.num_devices}: resume with devices={saved}")
+        if saved_away != away:
+            raise ConfigError(f"opponent={cfg.opponent!r} is not allowed to resume run_dir={run_dir!r}: its agents "
+                              f"act on features={away or cfg.features!r}, the run's opponent acted on "
+                              f"features={saved_away or cfg.features!r}; resume against that opponent")
     if primary:
-        checkpoint.write_json(layout_path, {"devices": trainer.num_devices})
+        checkpoint.write_json(layout_path, {"devices": trainer.num_devices, "away_features": away})
     mngr = checkpoint.manager(os.path.join(run_dir, "checkpoints"), cfg.keep_checkpoints)
     if (mngr.latest_step() or 0) < cfg.num_iters:  # chunks to run: their program compiles while
         trainer.compile_chunk_ahead(opponents)  # init (the env's reset) compiles and runs

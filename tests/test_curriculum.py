@@ -83,6 +83,28 @@ def test_curriculum_features_reach_every_stage_and_its_selection(tmp_path):
 
 
 @pytest.mark.slow
+def test_an_authors_run_trains_resumes_and_selects_against_the_shipped_v1_agent(tmp_path):
+    """stage=1v1 features=authors against its default opponent, the shipped 1v0 agent (trained
+    with v1): the run trains, records the opponent's observation (policy files, layout.json),
+    resumes (here: finds itself finished) and its selection plays the opponent on that
+    observation."""
+    from mjx_soccer import train
+
+    run_dir = str(tmp_path / "authors1v1")
+    args = ["stage=1v1", "preset=smoke", "features=authors", f"run_dir={run_dir}"]
+    assert train.main(args) == 0
+    final = load_agents(os.path.join(run_dir, "final_policy.msgpack"))[2]
+    assert (final["features"], final["opponent"], final["opponent_features"]) == ("authors", "shipped:1v0", "v1")
+    with open(os.path.join(run_dir, "layout.json")) as f:
+        assert json.load(f)["away_features"] == "v1"
+    assert train.main(args) == 0  # the same run again: resumed, nothing refused
+    assert select.main([run_dir, "task_episodes=4", "payoff_episodes=2", "slots=8"]) == 0
+    with open(os.path.join(run_dir, "selection.json")) as f:
+        assert json.load(f)["opponent_features"] == "v1"
+    assert load_agents(os.path.join(run_dir, "selected.msgpack"))[2]["features"] == "authors"
+
+
+@pytest.mark.slow
 def test_frozen_opponents_act_deterministically_and_never_change(curriculum_run):
     from mjx_soccer.training.loop import Trainer
 

@@ -351,17 +351,19 @@ def test_authors_features_measure_the_field_and_flag_kickable_a_step_late(compil
     assert not bool(far.kickable_ever[0]) and abs(float(far.reward[0]) + 0.1) < 1e-3
 
 
-def test_an_away_team_of_other_features_acts_on_its_own_observation(compiled):
-    """away_features: obs, rewards and kickable flags stay `features`' (here the authors'), while
-    away_obs and away_kickable_ever are what an env of the away team's features (v1) has for the
-    same physics: at a kick-off (the away walker 1.5 m from the ball: kickable under v1's 1.8 m,
-    not the authors' 1.35 m), over steps, and through a goal's auto-reset. Without the option
-    away_obs is empty and away_view gives obs's away rows."""
-    mixed, v1 = compiled(1, 1, features="authors", away_features="v1"), compiled(1, 1)
+@pytest.mark.parametrize("features,away", [("authors", "v1"), ("v1", "authors")])
+def test_an_away_team_of_other_features_acts_on_its_own_observation(compiled, features, away):
+    """away_features: obs, rewards and kickable flags stay `features`', while away_obs and
+    away_kickable_ever are what an env of the away team's features has for the same physics: at
+    a kick-off with the away walker 1.5 m from the ball (kickable under v1's 1.8 m, not the
+    authors' 1.35 m), as a ball rolls into reach under both, through a goal's auto-reset and a
+    non-finite step's. Without the option away_obs is empty and away_view gives obs's away rows."""
+    mixed = compiled(1, 1, features=features, away_features=away)
+    ref = compiled(1, 1) if away == "v1" else compiled(1, 1, features=away)
     setup = Setup(((0.0, -8.0, 0.0), (0.0, 0.0, 0.0)), (1.5, 0.0, 0.35))
-    a, b = placed(mixed, setup), placed(v1, setup)
-    assert mixed.env.cfg.other_away_features == "v1" and v1.env.cfg.other_away_features is None
-    assert b.away_obs.shape == (0, v1.env.observation_size) and b.away_kickable_ever.shape == (0,)
+    a, b = placed(mixed, setup), placed(ref, setup)
+    assert mixed.env.cfg.other_away_features == away and ref.env.cfg.other_away_features is None
+    assert b.away_obs.shape == (0, ref.env.observation_size) and b.away_kickable_ever.shape == (0,)
     np.testing.assert_array_equal(np.asarray(b.away_view(1)), np.asarray(b.obs[1:]))
 
     def same_view(a, b):
@@ -370,17 +372,33 @@ def test_an_away_team_of_other_features_acts_on_its_own_observation(compiled):
         np.testing.assert_array_equal(np.asarray(a.away_kickable_ever), np.asarray(b.kickable_ever))
 
     same_view(a, b)
-    assert a.away_obs.shape == (1, v1.env.observation_size) and float(a.away_obs[0, 17]) == 1.0
-    assert not bool(a.kickable_ever[1]) and bool(a.away_kickable_ever[1])  # the authors' 1.35 m, v1's 1.8 m
-    np.testing.assert_allclose(float(a.obs[1, 0]), 1.5 / (2 * math.hypot(*FIELD)), atol=1e-4)  # the authors' obs
-    actions = jnp.array([[1.0, 0.3], [0.5, -0.2]])
-    for _ in range(3):
-        a, b = mixed.step(a, actions), v1.step(b, actions)
-        same_view(a, b)
+    assert a.away_obs.shape == (1, ref.env.observation_size)
+    assert (bool(a.kickable_ever[1]), bool(a.away_kickable_ever[1])) == (features == "v1", away == "v1")
+    diag = 2 * math.hypot(*(FIELD if features == "authors" else PITCH))
+    np.testing.assert_allclose(float(a.obs[1, 0]), 1.5 / diag, atol=1e-4)  # obs keeps `features`
     assert not np.allclose(np.asarray(a.obs[1]), np.asarray(a.away_obs[0]), atol=1e-3)
+
+    # A ball rolling at the away walker from 2.2 m: kickable under v1 after about 4 steps, under
+    # the authors' after about 9 (whose observed flag follows a step later).
+    roll = Setup(((0.0, -8.0, 0.0), (0.0, 0.0, 0.0)), (2.2, 0.0, 0.35), ball_vel=(-3.0, 0.0, 0.0))
+    a, b = placed(mixed, roll), placed(ref, roll)
+    flags = []
+    for _ in range(12):
+        a, b = mixed.step(a, still(mixed)), ref.step(b, still(ref))
+        same_view(a, b)
+        flags.append((bool(a.away_kickable_ever[1]), float(a.away_obs[0, 17]), bool(a.kickable_ever[1])))
+    assert not flags[0][0] and flags[-1][0] and flags[-1][1] == 1.0 and flags[-1][2]  # both flags rose
+    lag = 1 if away == "authors" else 0  # the authors' observed flag is the previous step's
+    first = [f[0] for f in flags].index(True)
+    assert [f[1] for f in flags].index(1.0) == first + lag
+
     goal = Setup(((0.0, -8.0, 0.0), (0.0, 8.0, math.pi)), (PITCH[0] - 1.0, 0.0, 0.35))
-    a, b = mixed.step(placed(mixed, goal), still(mixed)), v1.step(placed(v1, goal), still(v1))
+    a, b = mixed.step(placed(mixed, goal), still(mixed)), ref.step(placed(ref, goal), still(ref))
     assert bool(a.terminated) and int(a.t) == 0  # auto-reset to the same fresh kick-off
+    same_view(a, b)
+    blow = lambda c, s: c.env.place(s, qpos=s.data.qpos, qvel=jnp.full(c.env.mj_model.nv, 1e30))  # noqa: E731
+    a, b = mixed.step(blow(mixed, a), still(mixed)), ref.step(blow(ref, b), still(ref))
+    assert bool(a.truncated) and int(a.nonfinite_resets) == 1 and np.all(np.isfinite(np.asarray(a.away_obs)))
     same_view(a, b)
 
 

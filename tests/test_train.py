@@ -155,13 +155,33 @@ def test_a_refused_run_writes_nothing(tmp_path, capsys):
         assert config_path.read_text() == text  # nothing of it overwritten
     cfg = parse_overrides(["preset=smoke", f"run_dir={run_dir}"])
     for text, needle in (("garbage", "JSONDecodeError"), ("{}", "no 'devices' in it"), ("[1]", "TypeError"),
-                         ('{"devices": 0}', "devices=0 is not a positive integer")):
+                         ('{"devices": 0}', "devices=0 is not a positive integer"),
+                         ('{"devices": 1, "away_features": "paper"}', "away_features='paper' is not None or one of")):
         checkpoint.write_json(str(config_path), to_dict(cfg))
         layout_path.write_text(text)
         assert train.main(["preset=smoke", f"run_dir={run_dir}"]) == 2
         err = capsys.readouterr().err.strip()
         assert f"{str(layout_path)!r} is not a run's layout.json" in err and needle in err and "\n" not in err
         assert layout_path.read_text() == text
+
+
+def test_a_run_resumes_only_against_an_opponent_of_the_same_observation(tmp_path, capsys):
+    """layout.json records whether the opponent acts on an observation of its own (the
+    checkpoint holds it then): a features=authors 1v1 run against the shipped v1 agent does not
+    resume against an opponent of its own features (here: a layout that says so, as a run from
+    before the record has), and a layout of another value is refused, naming the file."""
+    run_dir = tmp_path / "run"
+    args = ["stage=1v1", "preset=smoke", "features=authors", "opponent=shipped:1v0", f"run_dir={run_dir}"]
+    run_dir.mkdir()
+    checkpoint.write_json(str(run_dir / "config.json"), to_dict(parse_overrides(args)))
+    layout = {"devices": jax.device_count()}  # the test session's CPU devices
+    checkpoint.write_json(str(run_dir / "layout.json"), layout)
+    assert train.main(args) == 2
+    err = capsys.readouterr().err.strip()
+    assert err == (f"error: opponent='shipped:1v0' is not allowed to resume run_dir={str(run_dir)!r}: its agents "
+                   "act on features='v1', the run's opponent acted on features='authors'; resume against that opponent")
+    assert json.loads((run_dir / "layout.json").read_text()) == layout  # kept
+    assert not (run_dir / "checkpoints").exists()
 
 
 def test_a_bad_override_from_the_shell_prints_one_line_in_all():

@@ -167,7 +167,8 @@ def spec_features(spec: str) -> str:
 def load_team(spec: str, size: int, features: str | None = None):
     """(params [size, ...], NetworkConfig, names) for a frozen team of `size` from a policy spec
     (load_spec). A single agent fills a team of two by playing both positions. features: the
-    match's EnvConfig.features, which the agents must have been trained on (ValueError naming spec)."""
+    observation the team will act on (EnvConfig.features, or away_features for an away team),
+    which the agents must have been trained on (ValueError naming spec); None: any."""
     params, net, meta, names = load_spec(spec)
     theirs = features_of(meta)
     if features is not None and theirs != features:

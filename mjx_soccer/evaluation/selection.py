@@ -223,7 +223,7 @@ def select(run_dir: str, cfg: SelectionConfig = SelectionConfig(), log=print) ->
     n = len(names)
     log(f"[select {stage}] {n} pool {'teams' if stage == '2v2' else 'agents'} x {cfg.task_episodes} task matches")
     task = Matches(train_cfg.eval_env_config(away_features=opponent_features(train_cfg)), net, opponent_net,
-                   slots=cfg.slots)
+                   slots=cfg.slots)  # the opponent acts on the observation it was trained with
     home = gather(params, pool.units)
     away = None if opponent is None else jax.tree.map(lambda x: jnp.broadcast_to(x, (n,) + x.shape), opponent)
     r = jax.device_get(task(home, away, jax.random.fold_in(key, 0), cfg.task_episodes))
@@ -254,7 +254,8 @@ def select(run_dir: str, cfg: SelectionConfig = SelectionConfig(), log=print) ->
                  "trained_physics_timestep": train_cfg.physics_timestep, "features": env_cfg.features})
     report = {
         "stage": stage, "format": f"{home_n}v{away_n}", "run_dir": os.path.abspath(run_dir),
-        "opponent": train_cfg.opponent, "opponent_names": opponent_names, "config": dataclasses.asdict(cfg),
+        "opponent": train_cfg.opponent, "opponent_names": opponent_names,
+        "opponent_features": task.env.cfg.away_features, "config": dataclasses.asdict(cfg),
         "pool": [{"name": names[i], "seed": int(seeds[i]), "env_steps": int(pool.env_steps[i]),
                   "success_rate": float(success[i]), "episode_length": float(length[i]),
                   "vel_to_ball": float(vtb[i])} for i in range(n)],
