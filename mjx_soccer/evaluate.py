@@ -6,15 +6,18 @@ pairings, and writes to `out`:
     payoff.json   names, the payoff matrix (expected goal difference, row against column),
                   Nash ratings and mixture, per-competitor metrics, every pairing's results
     payoff.csv    the payoff matrix with row and column names
-    agents.csv    per competitor: Nash rating and mass, success rate, goal difference, episode
-                  length, vel-to-ball, teammate-spread-out, pass, interception, pass-10m and
-                  interception-10m (means over its matches)
+    agents.csv    per competitor: its observation (features), Nash rating and mass, success
+                  rate, goal difference, episode length, vel-to-ball, teammate-spread-out, pass,
+                  interception, pass-10m and interception-10m (means over its matches)
 
 A SOURCE is a run directory (its selected agent or team), a policy file (a run's
 final_policy.msgpack or a snapshot: every seed), or FILE@I (agent I of a file). All agents must
 share one network architecture. format=1v1: each agent is a competitor. format=2v2: teams=given
 makes each source a team (a single agent plays both positions); teams=all forms every two-player
-team of all agents, a player paired with itself included.
+team of all agents, a player paired with itself included. Agents trained with either observation
+(`features`: v1 or authors) may meet: each team acts on its own (a match of two is played with
+the first source's features at home and the other team's as EnvConfig.away_features); a 2v2
+team's two agents must share one.
 """
 
 from __future__ import annotations
@@ -65,22 +68,25 @@ class EvaluateConfig:
         except ValueError as e:
             raise ConfigError(str(e)) from None
 
-    def env_config(self, features: str):
-        """The arena of this evaluation's matches, for agents trained with `features`."""
+    def env_config(self, features: str, away_features: str | None = None):
+        """The arena of this evaluation's matches, for home agents trained with `features` and
+        away agents with away_features (None: the same)."""
         from mjx_soccer.env.config import EnvConfig
         size = int(self.format[0])
         return EnvConfig(home=size, away=size, control_timestep=self.control_timestep,
-                         physics_timestep=self.physics_timestep, time_limit=self.time_limit, features=features)
+                         physics_timestep=self.physics_timestep, time_limit=self.time_limit, features=features,
+                         away_features=away_features)
 
 
 def population(sources: list[str], cfg: EvaluateConfig):
-    """(params [N, ...], NetworkConfig, agent names, teams as tuples of agent indices, team names)."""
+    """(params [N, ...], NetworkConfig, agent names, teams as tuples of agent indices, team names,
+    each team's features)."""
     import jax
     import jax.numpy as jnp
 
     from mjx_soccer.agents.policy import features_of, load_spec
 
-    parts, names, groups, net, features = [], [], [], None, None
+    parts, names, groups, net, agent_features = [], [], [], None, []
     for spec in sources:
         try:
             params, n, meta, agent_names = load_spec(spec)
@@ -90,15 +96,12 @@ def population(sources: list[str], cfg: EvaluateConfig):
         if net is not None and n != net:
             raise ConfigError(f"source {spec!r} is not allowed: its network ({n}) differs from the first source's "
                               f"({net}); evaluate one architecture at a time")
-        theirs = features_of(meta)
-        if features is not None and theirs != features:
-            raise ConfigError(f"source {spec!r} is not allowed: it was trained with features={theirs!r}, "
-                              f"the first source with features={features!r}; evaluate one observation at a time")
-        net, features = n, theirs
+        net = n
         label = os.path.basename(os.path.normpath(path)) or path
         start = len(names)
         names += [f"{label}:{a}" if len(agent_names) > 1 else label for a in agent_names]
         groups.append(list(range(start, len(names))))
+        agent_features += [features_of(meta)] * len(agent_names)
         parts.append(params)
     params = jax.tree.map(lambda *xs: jnp.concatenate(xs), *parts)
     if cfg.format == "1v1":
@@ -115,7 +118,15 @@ def population(sources: list[str], cfg: EvaluateConfig):
             teams.append((g[0], g[-1]))
     team_names = ["+".join(names[i] for i in t) if len(set(t)) > 1 or len(t) == 1 else f"{names[t[0]]}x2"
                   for t in teams]
-    return params, net, names, teams, team_names, features
+    team_features = []
+    for t, name in zip(teams, team_names):
+        kinds = sorted({agent_features[i] for i in t})
+        if len(kinds) > 1:
+            how = "teams=all pairs agents of both" if cfg.teams == "all" else "its agents were trained with"
+            raise ConfigError(f"team {name!r} is not allowed: {how} observations ({', '.join(kinds)}); a 2v2 "
+                              f"team's agents must share one" + (" (teams=given)" if cfg.teams == "all" else ""))
+        team_features.append(kinds[0])
+    return params, net, names, teams, team_names, team_features
 
 
 def competitor_metrics(teams, pairings: dict) -> list[dict]:
@@ -148,24 +159,33 @@ def evaluate(sources: list[str], cfg: EvaluateConfig, log=print) -> dict:
     t0 = time.time()
     params, net, names, teams, team_names, features = population(sources, cfg)
     try:
-        env_cfg = cfg.env_config(features)
-        matches = Matches(env_cfg, net, net, slots=cfg.slots)
+        env_cfg = cfg.env_config(features[0])
         from mjx_soccer.agents.policy import view_indices
         view_indices(net, 0, env_cfg.away, env_cfg.home - 1)  # a home player's opponents and teammates
     except ValueError as e:
         raise ConfigError(str(e)) from None
+    arenas = {}  # (home features, away features) -> Matches, built for the pairings that need them
+
+    def matches(home_features: str, away_features: str):
+        if (home_features, away_features) not in arenas:
+            arenas[home_features, away_features] = Matches(cfg.env_config(home_features, away_features), net, net,
+                                                           slots=cfg.slots)
+        return arenas[home_features, away_features]
     if len(team_names) < 2:
         raise ConfigError(f"sources {sources!r} give {len(team_names)} competitor ({team_names[0]}): a payoff "
                           f"needs at least two (more sources, or teams=all in 2v2)")
     log(f"[evaluate] {len(team_names)} competitors in {cfg.format}, {cfg.episodes} matches per pairing")
     payoff, pairings = payoff_matrix(matches, params, teams, jax.random.PRNGKey(cfg.seed), cfg.episodes,
-                                     ordered=cfg.ordered)
+                                     ordered=cfg.ordered, features=features)
     ratings, mixture = nash_averaging(payoff)
     metrics = competitor_metrics(teams, pairings) if pairings["pairs"] else [{} for _ in teams]
-    rows = [{"name": team_names[c], "nash_rating": float(ratings[c]), "nash_mass": float(mixture[c]), **metrics[c]}
-            for c in range(len(teams))]
-    report = {"format": cfg.format, "config": dataclasses.asdict(cfg), "arena": dataclasses.asdict(env_cfg), "sources": sources, "agents": names,
-              "competitors": team_names, "payoff": payoff.tolist(), "ratings": ratings.tolist(),
+    rows = [{"name": team_names[c], "features": features[c], "nash_rating": float(ratings[c]),
+             "nash_mass": float(mixture[c]), **metrics[c]} for c in range(len(teams))]
+    report = {"format": cfg.format, "config": dataclasses.asdict(cfg), "arena": dataclasses.asdict(env_cfg),
+              "arenas": [{"features": m.env.cfg.features, "away_features": m.env.cfg.other_away_features}
+                         for m in arenas.values()],  # each combination played; away_features None: the same
+              "sources": sources, "agents": names, "competitors": team_names, "features": features,
+              "payoff": payoff.tolist(), "ratings": ratings.tolist(),
               "mixture": mixture.tolist(), "metrics": rows, "pairings": pairings,
               "wall_s": round(time.time() - t0, 2)}
     os.makedirs(cfg.out, exist_ok=True)
@@ -177,7 +197,8 @@ def evaluate(sources: list[str], cfg: EvaluateConfig, log=print) -> dict:
         w.writerow([name] + [f"{v:.4f}" for v in row])
     write_atomic(os.path.join(cfg.out, "payoff.csv"), buf.getvalue().encode())
     buf = io.StringIO()
-    fields = ["name", "nash_rating", "nash_mass"] + sorted({k for r in rows for k in r} - {"name", "nash_rating", "nash_mass"})
+    first = ["name", "features", "nash_rating", "nash_mass"]
+    fields = first + sorted({k for r in rows for k in r} - set(first))
     w = csv.DictWriter(buf, fields)
     w.writeheader()
     w.writerows(rows)

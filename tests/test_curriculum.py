@@ -247,17 +247,40 @@ def test_bad_input_exits_2_with_one_line(main, args, needle, capsys):
     assert needle in err and "\n" not in err and "Traceback" not in err
 
 
-def test_evaluate_refuses_sources_trained_on_two_observations(tmp_path, capsys):
+def _authors_copy(spec, path):
+    """A copy of spec's agents whose policy file says they were trained with features=authors."""
     from mjx_soccer.agents import policy
 
-    params, net, meta, names = policy.load_spec("shipped:1v0")
-    other = str(tmp_path / "authors.msgpack")
-    policy.save_agents(other, params, net, names, {**meta, "features": "authors"})
-    assert policy.spec_features(other) == "authors" and policy.spec_features("shipped:1v0") == "v1"
-    assert evaluate.main(["shipped:1v0", other, "format=1v1"]) == 2
+    params, net, meta, names = policy.load_spec(spec)
+    policy.save_agents(path, params, net, names, {**meta, "features": "authors"})
+    assert policy.spec_features(path) == "authors" and policy.spec_features(spec) == "v1"
+    return path
+
+
+def test_evaluate_refuses_a_2v2_team_of_two_observations(tmp_path, capsys):
+    other = _authors_copy("shipped:1v1", str(tmp_path / "authors.msgpack"))
+    assert evaluate.main(["shipped:1v1", other, "format=2v2", "teams=all", f"out={tmp_path / 'e'}"]) == 2
     err = capsys.readouterr().err.strip()
-    assert (f"source {other!r} is not allowed: it was trained with features='authors', the first source with "
-            f"features='v1'") in err and "\n" not in err and "Traceback" not in err
+    assert err.startswith("error: team ") and ("is not allowed: teams=all pairs agents of both observations "
+                                               "(authors, v1); a 2v2 team's agents must share one (teams=given)") in err
+    assert "\n" not in err and "Traceback" not in err and not (tmp_path / "e").exists()
+
+
+@pytest.mark.slow
+def test_evaluate_plays_agents_of_both_observations_each_on_its_own(tmp_path):
+    """A v1 agent, its copy marked features=authors and the v1 agent again: pairs of two
+    observations play with the v1 team at home and the other acting on away_obs (the pair (1, 2)
+    as (2, 1)), the v1 pair in the plain arena; two arenas in all."""
+    other = _authors_copy("shipped:1v0", str(tmp_path / "authors.msgpack"))
+    out = tmp_path / "eval"
+    assert evaluate.main(["shipped:1v0", other, "shipped:1v0@0", "episodes=2", "slots=8", f"out={out}"]) == 0
+    rep = json.loads((out / "payoff.json").read_text())
+    assert rep["features"] == ["v1", "authors", "v1"]
+    assert rep["pairings"]["pairs"] == [[0, 1], [0, 2], [2, 1]]
+    assert rep["arenas"] == [{"features": "v1", "away_features": "authors"}, {"features": "v1", "away_features": None}]
+    a = np.array(rep["payoff"])
+    assert a.shape == (3, 3) and np.allclose(a, -a.T) and all(n == 2 for n in rep["pairings"]["episodes"])
+    assert (out / "agents.csv").read_text().splitlines()[2].split(",")[:2] == [rep["competitors"][1], "authors"]
 
 
 def test_shipped_agents_are_the_default_opponents():

@@ -139,28 +139,47 @@ MAX_PAIRINGS = 1024
 """Pairings per compiled call of payoff_matrix by default."""
 
 
-def payoff_matrix(matches: Matches, params, teams: list[tuple[int, ...]], key, episodes: int,
-                  ordered: bool = False, max_pairings: int = MAX_PAIRINGS) -> tuple[np.ndarray, dict]:
+def payoff_matrix(matches, params, teams: list[tuple[int, ...]], key, episodes: int,
+                  ordered: bool = False, max_pairings: int = MAX_PAIRINGS,
+                  features: list[str] | None = None) -> tuple[np.ndarray, dict]:
     """Antisymmetric payoff [C, C] of expected goal difference between teams (tuples of agent
     indices into params [N, ...]), and the per-pairing results.
 
     Unordered (default): team i plays j as home for i < j; A[j, i] = -A[i, j] (the arena and its
     kick-offs are symmetric). Ordered: every (i, j), i = j included, and A = (R - R^T) / 2.
-    Pairings go through the compiled call max_pairings at a time (the last batch padded)."""
+    Pairings go through the compiled call max_pairings at a time (the last batch padded).
+
+    matches: a Matches; or, with `features` (each team's EnvConfig.features), a function
+    (home features, away features) -> Matches whose away team acts on its own observation
+    (EnvConfig.away_features). Then each combination's pairings go through its own Matches, and
+    an unordered pair of teams of other features is played with the team of features[0]'s
+    features at home (so two observations need three arenas). One observation plays as a plain
+    Matches would, with the same keys."""
     c = len(teams)
     pairs = [(i, j) for i in range(c) for j in range(c)] if ordered else list(itertools.combinations(range(c), 2))
-    results = {}
-    if pairs:
-        per_call = min(max_pairings, len(pairs))
-        outs = []
-        for start in range(0, len(pairs), per_call):
-            chunk = pairs[start:start + per_call]
+    if features is None:
+        arena, key_of = (lambda _: matches), (lambda pair: None)
+    else:
+        arena, key_of = (lambda k: matches(*k)), (lambda pair: (features[pair[0]], features[pair[1]]))
+        if not ordered:  # the first features at home, whichever team comes first
+            pairs = [(j, i) if features[i] != features[0] and features[j] == features[0] else (i, j)
+                     for i, j in pairs]
+    groups: dict = {}
+    for n, pair in enumerate(pairs):
+        groups.setdefault(key_of(pair), []).append(n)
+    per_pair: list = [None] * len(pairs)
+    for k, members in groups.items():
+        m = arena(k)
+        per_call = min(max_pairings, len(members))
+        for start in range(0, len(members), per_call):
+            chunk = members[start:start + per_call]
             padded = chunk + [chunk[-1]] * (per_call - len(chunk))
-            home = gather(params, [teams[i] for i, _ in padded])
-            away = gather(params, [teams[j] for _, j in padded])
-            r = matches(home, away, jax.random.fold_in(key, start), episodes)
-            outs.append({k: np.asarray(v)[:len(chunk)] for k, v in jax.device_get(r).items()})
-        results = {k: np.concatenate([o[k] for o in outs]) for k in outs[0]}
+            home = gather(params, [teams[pairs[n][0]] for n in padded])
+            away = gather(params, [teams[pairs[n][1]] for n in padded])
+            r = jax.device_get(m(home, away, jax.random.fold_in(key, chunk[0]), episodes))
+            for row, n in enumerate(chunk):
+                per_pair[n] = {name: np.asarray(v)[row] for name, v in r.items()}
+    results = {name: np.stack([p[name] for p in per_pair]) for name in per_pair[0]} if pairs else {}
     raw = np.zeros((c, c))
     for n, (i, j) in enumerate(pairs):
         raw[i, j] = results["goal_diff"][n]
