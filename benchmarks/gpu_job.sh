@@ -100,8 +100,8 @@
 #               selected the same way. About 12 minutes.
 #   authors1v1  issues 4, 6: 1v1 with features=authors against shipped:1v0 (v1, acting on its own
 #               observation: away_features), the ninth session's v1 run's shape and opponent (9M steps:
-#               75 %, H100), then its selection: the two observations against the same opponent.
-#               About 9 minutes.
+#               75 %, H100), then its selection: the two observations against the same opponent;
+#               then a payoff of the shipped v1 1v1 agent against that selection. About 10 minutes.
 #   batch1v1    issue 3's 1v1 throughput target (>= 100k env steps/s): the 1v1 training chunk at
 #               4,096 matches and the same reuse (128 samples per env step) in fewer, larger
 #               updates: 64 x 8,192 (the runs' setting, 47,000 env steps/s), 32 x 16,384, 16 x
@@ -327,7 +327,10 @@ authors1v1() {  # issues 4, 6: the authors' observation against the opponent the
 step "1v1 features=authors against shipped:1v0 (4,096 matches, 64 x 8,192, 9M steps), then its selection"
 $TR stage=1v1 opponent=shipped:1v0 features=authors updates_per_iter=64 total_steps=9000000 \
   run_dir=/tmp/cur/authors1v1 2>&1 | quiet >> "$J/curriculum.log"
-[ "${SELECT:-1}" = 1 ] && select_run authors1v1
+[ "${SELECT:-1}" = 1 ] && { select_run authors1v1
+  step "payoff: the shipped v1 1v1 agent against authors1v1's selection, each on its own observation"
+  python3 -m mjx_soccer.evaluate shipped:1v1@0 /tmp/cur/authors1v1 episodes=1000 out=/tmp/cur/authors1v1/vs_v1 \
+    2>&1 | quiet >> "$J/curriculum.log"; }
 }
 
 batch1v1() {
