@@ -201,8 +201,7 @@ class SoccerEnv:
         lay = self.layout
         k = obs_lib.kinematics(lay, data.qpos, data.qvel, data.qacc)
         d, big_d = reward_lib.distances(lay, k, pitch, self.cfg.features)
-        # The authors' wrapper counts nothing kickable at kick-off; v1 counts a ball within reach.
-        kickable = jnp.zeros_like(d, bool) if self.cfg.features == "authors" else d <= self.cfg.kickable_distance
+        kickable, _ = self._kickable(d, None, self.cfg.features)
         observation = obs_lib.observe(lay, k, pitch, kickable, self.cfg.features)
         away_obs, away_kickable = self._away_observation(k, pitch, None)
         a = self.num_players
@@ -216,22 +215,29 @@ class SoccerEnv:
             metrics={name: jnp.zeros(()) for name in METRIC_NAMES},
         )
 
+    def _kickable(self, d: jax.Array, before: jax.Array | None, features: str) -> tuple[jax.Array, jax.Array]:
+        """(ever, seen): the kickable flags after this step and those the observation shows, as
+        `features` counts them from d (its normalised player-ball distances). v1 counts this step
+        and a ball within reach at kick-off; the authors' wrapper counts nothing at kick-off and
+        observes before it rewards, so it shows the previous step's flag. before: the flags
+        before this step; None at a kick-off."""
+        near = d <= self.cfg.kickable_distance
+        if before is None:
+            ever = jnp.zeros_like(near) if features == "authors" else near
+            return ever, ever
+        ever = before | near
+        return ever, (before if features == "authors" else ever)
+
     def _away_observation(self, k: obs_lib.Kinematics, pitch: jax.Array, kickable_before: jax.Array | None):
         """(away_obs, away_kickable_ever) under EnvConfig.other_away_features, empty without one:
         the away players' observation and every player's kickable flags as those features count
-        them (their diagonal, and the authors' flag of the previous step and none at kick-off).
-        kickable_before: the flags before this step; None at a kick-off."""
+        them (_kickable, over their diagonal). kickable_before: the flags before this step; None
+        at a kick-off."""
         f = self.cfg.other_away_features
         if f is None:
             return jnp.zeros((0, self.observation_size)), jnp.zeros((0,), bool)
         d, _ = reward_lib.distances(self.layout, k, pitch, f)
-        near = d <= self.cfg.kickable_distance
-        if kickable_before is None:
-            ever = jnp.zeros_like(near) if f == "authors" else near
-            seen = ever
-        else:
-            ever = kickable_before | near
-            seen = kickable_before if f == "authors" else ever
+        ever, seen = self._kickable(d, kickable_before, f)
         return obs_lib.observe(self.layout, k, pitch, seen, f)[self.cfg.home:], ever
 
     # Step.
@@ -332,10 +338,8 @@ class SoccerEnv:
         d, big_d = reward_lib.distances(lay, k, state.pitch, cfg.features)
         rew = reward_lib.reward(cfg, lay, scored=scored, d=d, prev_d=state.prev_d, big_d=big_d,
                                 prev_big_d=state.prev_big_d, kickable_before=state.kickable_ever)
-        kickable_ever = state.kickable_ever | (d <= cfg.kickable_distance)
-        # The authors' wrapper observes before it rewards: its flag is the previous step's.
-        observation = obs_lib.observe(lay, k, state.pitch, state.kickable_ever if cfg.features == "authors"
-                                      else kickable_ever, cfg.features)
+        kickable_ever, seen = self._kickable(d, state.kickable_ever, cfg.features)
+        observation = obs_lib.observe(lay, k, state.pitch, seen, cfg.features)
         away_obs, away_kickable_ever = self._away_observation(k, state.pitch, state.away_kickable_ever)
 
         # Ball-touch bookkeeping (dm_control SoccerBall.after_step) and behaviour statistics.
