@@ -102,10 +102,8 @@ def main(argv=None) -> int:
 def run_in_scan(variants: dict, offsets: list[float]) -> int:
     import numpy as np
 
-    home, away, run_in, actions, steps, stats = parity.scenarios(0.05)["run into ball"]
-    start = run_in[parity.RUN_IN_OFFSETS.index(0.0)]
-    (walker,) = start.walkers
-    setups = [parity.Setup(((walker[0] - d, walker[1], walker[2]),), start.ball) for d in offsets]
+    home, away, _, actions, steps, stats = parity.scenarios(0.05)["run into ball"]
+    setups = [parity.run_in_setup(d) for d in offsets]
     env = parity.dm_control_env(home, away, 0.05)
     results = {"dm_control": [stats(parity.run_dm_control(env, s, actions, steps)) for s in setups]}
     for label, options in variants.items():

@@ -294,6 +294,11 @@ RUN_IN_SPEED = f"ball top speed after run-in, mean of {len(RUN_IN_OFFSETS)} star
 RUN_IN_TRAVEL = f"ball travel after 3 s, mean of {len(RUN_IN_OFFSETS)} starts (m)"
 
 
+def run_in_setup(offset: float) -> Setup:
+    """The run-in's start: the walker offset metres further behind its 3 m run-up to the ball."""
+    return Setup(((-3.0 - offset, 0.0, 0.0),), (0.0, 0.0, 0.35))
+
+
 def scenarios(control_timestep: float):
     """name -> (home, away, setups, actions, steps, measure(trace) -> dict of floats).
 
@@ -349,7 +354,7 @@ def scenarios(control_timestep: float):
                 "ball speed after throw-in (m/s)": float(np.linalg.norm(tr.ball_vel[k]))}
 
     away_walker = (PITCH[0] - 4.0, -PITCH[1] + 4.0, math.pi)  # parked in a corner
-    run_in = tuple(Setup(((-3.0 - d, 0.0, 0.0),), (0.0, 0.0, 0.35)) for d in RUN_IN_OFFSETS)
+    run_in = tuple(run_in_setup(d) for d in RUN_IN_OFFSETS)
     return {
         "top speed": (1, 0, (Setup(((-16.0, -8.0, 0.0),), FAR_BALL),), _const(1, 0), n(4), speed_stats),
         "turn rate": (1, 0, (Setup(((0.0, 0.0, 0.0),), FAR_BALL),), _const(0, 1), n(1), turn_stats),
