@@ -316,10 +316,10 @@ def match_config(home_spec: str, away_spec: str | None, cfg: RenderConfig):
 
 
 def match_teams(home_spec: str, away_spec: str | None, env_cfg) -> tuple:
-    """(home, home_net, home_names, away, away_net, away_names) of match_config's matches: each
-    team loaded for the observation it acts on (away: None, None, [] in 1v0; HOME plays both
-    sides without AWAY). ConfigError naming the side."""
-    from mjx_soccer.agents.policy import load_playing_team
+    """(home, away) policy.Teams of match_config's matches: each team loaded for the observation
+    it acts on (away: Team(None, None, [], None) in 1v0; HOME plays both sides without AWAY).
+    ConfigError naming the side."""
+    from mjx_soccer.agents.policy import Team, load_playing_team
 
     def team(spec, size, n_opponents, side, features):
         try:
@@ -329,8 +329,8 @@ def match_teams(home_spec: str, away_spec: str | None, env_cfg) -> tuple:
 
     h, a = env_cfg.home, env_cfg.away
     home = team(home_spec, h, a, "HOME", env_cfg.features)
-    away = team(away_spec or home_spec, a, h, "AWAY", env_cfg.away_features) if a else (None, None, [])
-    return home + away
+    away = team(away_spec or home_spec, a, h, "AWAY", env_cfg.away_features) if a else Team(None, None, [], None)
+    return home, away
 
 
 def render(home_spec: str, away_spec: str | None, cfg: RenderConfig, log=print) -> dict:
@@ -341,7 +341,7 @@ def render(home_spec: str, away_spec: str | None, cfg: RenderConfig, log=print) 
     env_cfg = match_config(home_spec, away_spec, cfg)
     a = env_cfg.away
     env = SoccerEnv(env_cfg)
-    home, home_net, home_names, away, away_net, away_names = match_teams(home_spec, away_spec, env_cfg)
+    (home, home_net, home_names, _), (away, away_net, away_names, _) = match_teams(home_spec, away_spec, env_cfg)
     traj = rollout(env, home_net, away_net, home, away, jax.random.PRNGKey(cfg.seed), cfg.matches, cfg.steps)
     os.makedirs(cfg.out, exist_ok=True)
     painter = Painter(env, cfg.width, cfg.height, cfg.camera)

@@ -42,30 +42,25 @@ def _layout(layout) -> tuple[int, str | None]:
 
 
 def load_opponents(cfg: TrainConfig):
-    """(params [away, ...], NetworkConfig, names) of cfg.opponent, or (None, None, []) in 1v0.
+    """cfg.opponent's agents as a policy.Team (params [away, ...], NetworkConfig, names and the
+    features they were trained with, which they act on whatever cfg.features is:
+    EnvConfig.away_features), or Team(None, None, [], None) in 1v0.
 
     Raises ConfigError when the stage needs an opponent and cfg.opponent is missing or unusable."""
+    from mjx_soccer.agents.policy import Team, load_playing_team
     home, away = cfg.teams
     if not away:
         if cfg.opponent:
             raise ConfigError(f"opponent={cfg.opponent!r} is not allowed in stage={cfg.stage}: it has no opponent")
-        return None, None, []
+        return Team(None, None, [], None)
     if not cfg.opponent:
         prev = {1: "1v0", 2: "1v1"}[away]
         raise ConfigError(f"stage={cfg.stage} needs opponent=PATH: a {prev} run directory with a selection "
                           f"(python -m mjx_soccer.select RUN_DIR), a {prev} policy file or shipped:{prev}")
-    from mjx_soccer.agents.policy import load_playing_team
     try:
         return load_playing_team(cfg.opponent, away, home)
     except (OSError, ValueError, KeyError) as e:
         raise ConfigError(f"opponent={str(e).splitlines()[0]}") from None
-
-
-def opponent_features(cfg: TrainConfig) -> str | None:
-    """The features (EnvConfig.features) cfg.opponent's agents were trained with, which they act on
-    whatever cfg.features is (EnvConfig.away_features); None in 1v0. Call after load_opponents."""
-    from mjx_soccer.agents.policy import spec_features
-    return spec_features(cfg.opponent) if cfg.teams[1] else None
 
 
 def check_memory(cfg: TrainConfig, trainer) -> None:
@@ -111,7 +106,7 @@ def run(cfg: TrainConfig, *, max_chunks: int | None = None, log=print) -> dict:
     from mjx_soccer import checkpoint
     from mjx_soccer.training.loop import Trainer
 
-    opponents, opponent_net, opponent_names = load_opponents(cfg)  # a bad opponent fails before any write
+    opponents, opponent_net, opponent_names, opponent_features = load_opponents(cfg)  # fails before any write
     run_dir = cfg.resolved_run_dir
     config_path = os.path.join(run_dir, "config.json")
     if os.path.exists(config_path):
@@ -121,7 +116,7 @@ def run(cfg: TrainConfig, *, max_chunks: int | None = None, log=print) -> dict:
             raise ConfigError(f"run_dir={run_dir!r} holds a run with other settings ({', '.join(changed)}): "
                               f"use the same settings to resume or another run_dir")
     try:
-        trainer = Trainer(cfg, opponent_net, opponent_features=opponent_features(cfg))
+        trainer = Trainer(cfg, opponent_net, opponent_features=opponent_features)
     except ValueError as e:  # devices that do not divide the sizes: refused before anything is written
         raise ConfigError(str(e)) from None
     check_memory(cfg, trainer)

@@ -112,7 +112,7 @@ def test_frozen_opponents_act_deterministically_and_never_change(curriculum_run)
     for stage, prev in (("1v1", "1v0"), ("2v2", "1v1")):
         cfg = parse_overrides([f"stage={stage}", "preset=smoke", "random_steps=0", "learning_starts=0",
                                f"opponent={os.path.join(root, prev)}"])
-        opponents, net, _ = load_team(cfg.opponent, cfg.teams[1])
+        opponents, net, _, _ = load_team(cfg.opponent, cfg.teams[1])
         copy = jax.tree.map(np.array, opponents)
         trainer = Trainer(cfg, net)
         runner, m = trainer.train_chunk(trainer.init(jax.random.PRNGKey(0)), opponents, 2)
@@ -294,10 +294,10 @@ def test_shipped_agents_are_the_default_opponents():
     for stage, prev, away in (("1v1", "1v0", 1), ("2v2", "1v1", 2)):
         cfg = parse_overrides([f"stage={stage}", "preset=smoke"])
         assert cfg.opponent == f"shipped:{prev}"
-        params, net, names = load_opponents(cfg)
+        params, net, names, features = load_opponents(cfg)
         assert jax.tree.leaves(params)[0].shape[0] == away and len(names) == away
         assert names[0] == manifest[prev]["selected"].split("+")[0]
-        assert net.n_opponents == away - 1 and net.n_teammates == 0
+        assert net.n_opponents == away - 1 and net.n_teammates == 0 and features == "v1"
 
 
 @pytest.mark.slow

@@ -213,13 +213,13 @@ def test_a_frozen_opponent_of_other_features_acts_on_its_own_observation():
 
     from mjx_soccer.agents.networks import init_params
     from mjx_soccer.agents.policy import team_actions
-    from mjx_soccer.train import load_opponents, opponent_features
+    from mjx_soccer.train import load_opponents
     from mjx_soccer.training.loop import AXIS, Trainer, _spec
 
     cfg = parse_overrides(["stage=1v1", "preset=smoke", "features=authors"])
-    opponents, net, _ = load_opponents(cfg)
-    assert opponent_features(cfg) == "v1" and opponent_features(parse_overrides(["stage=1v0"])) is None
-    trainer = Trainer(cfg, net, opponent_features=opponent_features(cfg))
+    opponents, net, _, features = load_opponents(cfg)
+    assert features == "v1" and load_opponents(parse_overrides(["stage=1v0"])).features is None
+    trainer = Trainer(cfg, net, opponent_features=features)
     assert trainer.env.cfg.features == trainer.matches.env.cfg.features == "authors"
     assert trainer.env.cfg.away_features == trainer.matches.env.cfg.away_features == "v1"
     assert Trainer(parse_overrides(["stage=1v1", "preset=smoke"]), net).env.cfg.other_away_features is None

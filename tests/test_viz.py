@@ -201,8 +201,10 @@ def test_render_gives_each_team_the_observation_it_was_trained_with(tmp_path):
     assert (render.match_config(other, None, fmt("1v1")).other_away_features,
             render.match_config(other, None, fmt("1v0")).away_features) == (None, None)
     assert render.match_config(other, None, fmt("1v1")).features == "authors"
-    home, _, home_names, away, away_net, away_names = render.match_teams("shipped:1v0", other, mixed)
+    (home, _, home_names, home_features), (away, away_net, away_names, away_features) = \
+        render.match_teams("shipped:1v0", other, mixed)
     assert (home_names, away_names, away_net.n_opponents) == (names, names, 0)
+    assert (home_features, away_features) == ("v1", "authors")
     for x, y in zip(jax.tree.leaves(away), jax.tree.leaves(params)):
         np.testing.assert_array_equal(np.asarray(x), np.asarray(y))
     with pytest.raises(ConfigError, match=f"AWAY {other!r} was trained with features='authors', not the "

@@ -13,6 +13,7 @@ final policies a run writes, ("agent",) for selected agents and teams.
 from __future__ import annotations
 
 import os
+from typing import Any, NamedTuple
 
 import jax
 import jax.numpy as jnp
@@ -164,11 +165,20 @@ def spec_features(spec: str) -> str:
     return features_of(load_params(resolve(spec.partition("@")[0]))[1])
 
 
-def load_team(spec: str, size: int, features: str | None = None):
-    """(params [size, ...], NetworkConfig, names) for a frozen team of `size` from a policy spec
-    (load_spec). A single agent fills a team of two by playing both positions. features: the
-    observation the team will act on (EnvConfig.features, or away_features for an away team),
-    which the agents must have been trained on (ValueError naming spec); None: any."""
+class Team(NamedTuple):
+    """A frozen team (load_team): actor params [size, ...], their NetworkConfig, one name per
+    position, and the features (EnvConfig.features) the agents were trained with and act on."""
+    params: Any
+    net: NetworkConfig
+    names: list
+    features: str
+
+
+def load_team(spec: str, size: int, features: str | None = None) -> Team:
+    """The Team of `size` from a policy spec (load_spec). A single agent fills a team of two by
+    playing both positions. features: the observation the team will act on (EnvConfig.features,
+    or away_features for an away team), which the agents must have been trained on (ValueError
+    naming spec); None: any."""
     params, net, meta, names = load_spec(spec)
     theirs = features_of(meta)
     if features is not None and theirs != features:
@@ -176,19 +186,19 @@ def load_team(spec: str, size: int, features: str | None = None):
                          f"this match: set features={theirs} or pick agents trained with features={features}")
     n = len(names)
     if n == size:
-        return params, net, names
+        return Team(params, net, names, theirs)
     if n == 1:
-        return jax.tree.map(lambda x: jnp.repeat(x, size, axis=0), params), net, names * size
+        return Team(jax.tree.map(lambda x: jnp.repeat(x, size, axis=0), params), net, names * size, theirs)
     raise ValueError(f"{spec!r} holds {n} agents ({', '.join(names)}): this stage needs {size}; "
                      f"pick one with @INDEX")
 
 
-def load_playing_team(spec: str, size: int, n_opponents: int, features: str | None = None):
+def load_playing_team(spec: str, size: int, n_opponents: int, features: str | None = None) -> Team:
     """load_team, checked to play a match against n_opponents (ValueError naming spec if its
     network cannot read that match's observation)."""
-    params, net, names = load_team(spec, size, features)
+    team = load_team(spec, size, features)
     try:
-        view_indices(net, 0, n_opponents, size - 1)
+        view_indices(team.net, 0, n_opponents, size - 1)
     except ValueError as e:
         raise ValueError(f"{spec!r}: {e}") from None
-    return params, net, names
+    return team

@@ -237,11 +237,11 @@ def select(run_dir: str, cfg: SelectionConfig = SelectionConfig(), log=print) ->
     env_cfg = train_cfg.eval_env_config()
 
     # 2. The training task.
-    from mjx_soccer.train import load_opponents, opponent_features
-    opponent, opponent_net, opponent_names = load_opponents(train_cfg)
+    from mjx_soccer.train import load_opponents
+    opponent, opponent_net, opponent_names, opponent_features = load_opponents(train_cfg)
     n = len(names)
     log(f"[select {stage}] {n} pool {'teams' if stage == '2v2' else 'agents'} x {cfg.task_episodes} task matches")
-    task = Matches(train_cfg.eval_env_config(away_features=opponent_features(train_cfg)), net, opponent_net,
+    task = Matches(train_cfg.eval_env_config(away_features=opponent_features), net, opponent_net,
                    slots=cfg.slots)  # the opponent acts on the observation it was trained with
     home = gather(params, pool.units)
     away = None if opponent is None else jax.tree.map(lambda x: jnp.broadcast_to(x, (n,) + x.shape), opponent)
