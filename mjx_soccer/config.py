@@ -138,9 +138,11 @@ class TrainConfig:
     """The arena's mass matrix factored and solved tree by tree (EnvConfig's option of the same
     name; the same physics to float noise; runs before 2026-12-17 resume only with block_mass=false)."""
     features: str = EnvConfig.features
-    """What the observation and the dense reward measure (EnvConfig's option): 'v1', as the shipped
-    agents were trained, or 'authors', as the authors' wrapper. A frozen opponent trained with the
-    other one acts on its own observation (EnvConfig.away_features, from its policy file)."""
+    """What the observation and the dense reward measure (EnvConfig's option): 'authors' (the
+    default), as the authors' wrapper, or 'v1', as the shipped agents were trained (a run written
+    2026-12-18 to 2026-12-21 resumes only with features=v1; older ones, whose config.json lacks
+    it, resume as v1: PREDATED). A frozen opponent trained with the other one
+    acts on its own observation (EnvConfig.away_features, from its policy file)."""
     reward: str = "dense"
     time_limit: float | None = None
     eval_control_timestep: float = 0.05
@@ -390,8 +392,9 @@ def to_dict(cfg: TrainConfig) -> dict:
 # it is not today's default: a run directory from before n-step targets holds one-step buffers
 # (no truncated flags), so it must resume as n_step=1, or be refused for another n_step; one from
 # before flat_optimizer holds Adam's moments per parameter array; one from before 2026-12-15
-# played an arena with 4 line-search steps, one from before 2026-12-17 MJX's dense mass matrix.
-PREDATED = {"n_step": 1, "flat_optimizer": False, "ls_iterations": 4, "block_mass": False}
+# played an arena with 4 line-search steps, one from before 2026-12-17 MJX's dense mass matrix,
+# one from before 2026-12-18 the v1 observation.
+PREDATED = {"n_step": 1, "flat_optimizer": False, "ls_iterations": 4, "block_mass": False, "features": "v1"}
 
 # Settings a run may resume with another value of: they change neither what a run computes nor
 # what it saves (lean_carry: the same physics to the bit; preset: only a source of the others).

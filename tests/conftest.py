@@ -71,10 +71,12 @@ _CACHE = {}
 
 @pytest.fixture(scope="session")
 def compiled():
-    """compiled(home, away, **options) -> CompiledEnv, shared across the session."""
+    """compiled(home, away, **options) -> CompiledEnv, shared across the session (an option
+    given at its default value shares the env compiled without it)."""
+    from mjx_soccer.env.config import EnvConfig
 
     def get(home, away, **options):
-        key = (home, away, tuple(sorted(options.items())))
+        key = (home, away, tuple(sorted((k, v) for k, v in options.items() if getattr(EnvConfig, k, None) != v)))
         if key not in _CACHE:
             _CACHE[key] = CompiledEnv(home, away, **options)
         return _CACHE[key]

@@ -63,19 +63,19 @@ def test_curriculum_rerun_keeps_finished_stages(curriculum_run):
 
 @pytest.mark.slow
 def test_curriculum_features_reach_every_stage_and_its_selection(tmp_path):
-    """features=authors, as benchmarks/gpu_job.sh's `authors` plan runs it: every stage trains with
-    it, 1v1 takes the 1v0 selection (trained with the same features) as its opponent, and
-    each stage's final and selected policies record it. Trained at 1/120 s with evaluations at
+    """features=v1 (not the default), as benchmarks/gpu_job.sh's `v1pair` plan runs it: every stage
+    trains with it, 1v1 takes the 1v0 selection (trained with the same features) as its opponent,
+    and each stage's final and selected policies record it. Trained at 1/120 s with evaluations at
     0.005 s (as plan fast1v1): the selection's matches play in the evaluations' arena."""
     root = str(tmp_path)
-    summary = curriculum.run(["preset=smoke", f"root={root}", "stages=1v0,1v1", "features=authors",
+    summary = curriculum.run(["preset=smoke", f"root={root}", "stages=1v0,1v1", "features=v1",
                               "physics_timestep=1/120", "eval_physics_timestep=0.005"], log=lambda _: None)
     assert list(summary) == ["1v0", "1v1"]
     for stage in ("1v0", "1v1"):
         with open(os.path.join(root, stage, "config.json")) as f:
-            assert json.load(f)["features"] == "authors"
+            assert json.load(f)["features"] == "v1"
         for name in ("final_policy.msgpack", "selected.msgpack"):
-            assert load_agents(os.path.join(root, stage, name))[2]["features"] == "authors"
+            assert load_agents(os.path.join(root, stage, name))[2]["features"] == "v1"
         final = load_agents(os.path.join(root, stage, "final_policy.msgpack"))[2]
         selected = load_agents(os.path.join(root, stage, "selected.msgpack"))[2]
         assert final["physics_timestep"] == selected["trained_physics_timestep"] == pytest.approx(1 / 120)

@@ -13,7 +13,7 @@ from mjx_soccer.env import arena
 from mjx_soccer.parity import FIELD, PITCH, Setup, scripted_state, steer_angle
 
 SHAPES = [(1, 0), (1, 1), (2, 2)]
-DIAG = 2 * math.hypot(*PITCH)
+PITCH_DIAG = 2 * math.hypot(*PITCH)
 
 
 def placed(c, setup):
@@ -271,14 +271,15 @@ def test_heading_matches_mujoco_frame(compiled):
 
 
 def test_observation_layout(compiled):
-    """Ball straight ahead at 6 m: ego angle 0.5 (forward is the frame's -x), distance 6 / diagonal."""
-    c = compiled(1, 0)
+    """features='v1': ball straight ahead at 6 m: ego angle 0.5 (forward is the frame's -x),
+    distance 6 / the pitch's diagonal (the authors' features: test_authors_features_...)."""
+    c = compiled(1, 0, features="v1")
     s = placed(c, Setup(((0.0, 0.0, 0.0),), (6.0, 0.0, 0.35)))
     o = np.asarray(s.obs[0])
-    np.testing.assert_allclose(o[0:2], [6.0 / DIAG, 0.5], atol=1e-5)
+    np.testing.assert_allclose(o[0:2], [6.0 / PITCH_DIAG, 0.5], atol=1e-5)
     goal_x = PITCH[0] - arena.GOAL_HALF_DEPTH
-    np.testing.assert_allclose(o[6:8], [goal_x / DIAG, 0.5], atol=1e-5)  # opponent goal ahead
-    np.testing.assert_allclose(o[8:10], [goal_x / DIAG, 0.0], atol=1e-5)  # own goal behind
+    np.testing.assert_allclose(o[6:8], [goal_x / PITCH_DIAG, 0.5], atol=1e-5)  # opponent goal ahead
+    np.testing.assert_allclose(o[8:10], [goal_x / PITCH_DIAG, 0.0], atol=1e-5)  # own goal behind
     assert o[17] == 0.0  # not kickable
     s = placed(c, Setup(((0.0, 0.0, 0.0),), (1.2, 0.0, 0.35)))
     assert float(s.obs[0, 17]) == 1.0  # 1.2 m < 0.03 * diagonal = 1.8 m
@@ -309,21 +310,25 @@ def test_goal_needs_the_mouth(compiled):
     assert float(s.metrics["throw_in"]) == 1.0 and not bool(s.terminated)
 
 
-def test_moving_towards_the_ball_earns_minus_delta_d(compiled):
-    c = compiled(1, 0)
+@pytest.mark.parametrize("features", ["authors", "v1"])
+def test_moving_towards_the_ball_earns_minus_delta_d(compiled, features):
+    """Distances over the field's diagonal (authors) or the pitch's (v1)."""
+    c = compiled(1, 0, features=features)
+    diag = 2 * math.hypot(*(FIELD if features == "authors" else PITCH))
     s = placed(c, Setup(((0.0, 0.0, 0.0),), (10.0, 0.0, 0.35), walker_vel=((3.0, 0.0),)))
     s2 = c.step(s, still(c))
     q = np.asarray(s2.data.qpos)
     lay = c.env.layout
-    d_new = np.linalg.norm(q[lay.ball_qpos:lay.ball_qpos + 2] - q[lay.root_qpos[0, :2]]) / DIAG
-    expected = -(d_new - 10.0 / DIAG) - 0.1
-    assert d_new < 10.0 / DIAG - 0.1 / DIAG  # it did move towards the ball
+    d_new = np.linalg.norm(q[lay.ball_qpos:lay.ball_qpos + 2] - q[lay.root_qpos[0, :2]]) / diag
+    expected = -(d_new - 10.0 / diag) - 0.1
+    assert d_new < 10.0 / diag - 0.1 / diag  # it did move towards the ball
     np.testing.assert_allclose(float(s2.reward[0]), expected, atol=1e-5)
     assert float(s2.reward[0]) > -0.1
 
 
 def test_first_kickable_step_earns_beta_once(compiled):
-    c = compiled(1, 0)
+    """features='v1' (the authors': test_authors_features_...)."""
+    c = compiled(1, 0, features="v1")
     # 1.95 m away moving at 6 m/s: 0.03 * diagonal = 1.8 m is crossed during the first step.
     s = placed(c, Setup(((0.0, 0.0, 0.0),), (1.95, 0.0, 0.35), walker_vel=((6.0, 0.0),)))
     assert not bool(s.kickable_ever[0])
@@ -335,7 +340,7 @@ def test_first_kickable_step_earns_beta_once(compiled):
 
 
 def test_authors_features_measure_the_field_and_flag_kickable_a_step_late(compiled):
-    """features='authors': distances over the field's diagonal (0.03 x 45.1 m = 1.35 m kickable
+    """features='authors' (the default): distances over the field's diagonal (0.03 x 45.1 m = 1.35 m kickable
     on this pitch, 1.8 m under v1), nothing kickable at kick-off, and the observed flag one step
     behind the reward's (the authors' wrapper observes before it rewards)."""
     c = compiled(1, 0, features="authors")
@@ -359,7 +364,7 @@ def test_an_away_team_of_other_features_acts_on_its_own_observation(compiled, fe
     authors' 1.35 m), as a ball rolls into reach under both, through a goal's auto-reset and a
     non-finite step's. Without the option away_obs is empty and away_view gives obs's away rows."""
     mixed = compiled(1, 1, features=features, away_features=away)
-    ref = compiled(1, 1) if away == "v1" else compiled(1, 1, features=away)
+    ref = compiled(1, 1, features=away)
     setup = Setup(((0.0, -8.0, 0.0), (0.0, 0.0, 0.0)), (1.5, 0.0, 0.35))
     a, b = placed(mixed, setup), placed(ref, setup)
     assert mixed.env.cfg.other_away_features == away and ref.env.cfg.other_away_features is None

@@ -32,7 +32,7 @@ def test_smoke_run_writes_every_artefact(smoke_run):
     # Snapshots every 80 env steps in the last 20 % of 800 steps: at 720 and 800.
     assert sorted(os.listdir(os.path.join(run_dir, "snapshots"))) == ["000000000720.msgpack", "000000000800.msgpack"]
     params, meta = checkpoint.load_params(os.path.join(run_dir, "final_policy.msgpack"))
-    assert meta["stage"] == "1v0" and meta["env_steps"] == 800 and meta["features"] == "v1"
+    assert meta["stage"] == "1v0" and meta["env_steps"] == 800 and meta["features"] == "authors"
     assert jax.tree.leaves(params)[0].shape[:2] == (1, 1)  # [seeds, learners, ...]
     assert sorted(os.listdir(os.path.join(run_dir, "checkpoints"))) == ["100", "80"]
     events = _tensorboard_scalars(os.path.join(run_dir, "tensorboard"))
@@ -222,7 +222,7 @@ def test_a_frozen_opponent_of_other_features_acts_on_its_own_observation():
     trainer = Trainer(cfg, net, opponent_features=features)
     assert trainer.env.cfg.features == trainer.matches.env.cfg.features == "authors"
     assert trainer.env.cfg.away_features == trainer.matches.env.cfg.away_features == "v1"
-    assert Trainer(parse_overrides(["stage=1v1", "preset=smoke"]), net).env.cfg.other_away_features is None
+    assert Trainer(parse_overrides(["stage=1v1", "preset=smoke", "features=v1"]), net).env.cfg.other_away_features is None
 
     def act(r):
         keys = jax.vmap(lambda k: jax.random.split(k, 3)[1])(r.key)
@@ -263,12 +263,12 @@ def test_changed_settings_refuse_to_resume(smoke_run, capsys):
     assert "gamma" in capsys.readouterr().err
 
 
-@pytest.mark.parametrize("field", ["n_step", "flat_optimizer", "ls_iterations", "block_mass"])
+@pytest.mark.parametrize("field", ["n_step", "flat_optimizer", "ls_iterations", "block_mass", "features"])
 def test_a_run_from_before_a_setting_resumes_only_as_it_was_trained(field, smoke_run, tmp_path, capsys):
     """A config.json written before n_step (one-step buffers, no truncated flags), before
     flat_optimizer (Adam's moments per array), before ls_iterations (an arena with 4 line-search
-    steps) or before block_mass (MJX's dense mass matrix) reads as config.PREDATED, not as today's
-    default."""
+    steps), before block_mass (MJX's dense mass matrix) or before features (the v1 observation)
+    reads as config.PREDATED, not as today's default."""
     run_dir, _ = smoke_run
     with open(os.path.join(run_dir, "config.json")) as f:
         old = json.load(f)

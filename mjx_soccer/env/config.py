@@ -105,22 +105,23 @@ class EnvConfig:
     off integrates the damping explicitly, which the parity tests accept."""
     impl: str = "jax"
     """MJX backend. Only 'jax' here: MuJoCo Warp's wheel cannot be carried to our GPU machine."""
-    features: str = "v1"
+    features: str = "authors"
     """How the observation and the dense reward measure the game (shared/REFERENCE.md §2-3).
-    'authors': as the authors' wrapper (dm_soccer2gym's DmGoalWrapper), which trained the paper's
-    agents: distances over the field's diagonal (dm_control's field detector, half-size
-    (L - 5.333, W - 5.333): 35-45 m on the authors' pitches; the paper's "field diagonal length"),
-    in the observation, the kickable distance and the dense reward alike; the sigmoid feature
-    projects the ball's world velocity on the 3-D direction from the ball to the opponent goal's
-    centre (dm_control's stats_vel_ball_to_goal); position vectors negated as the authors' code
-    writes them (their angles half a turn from v1's); the kickable flag of the previous step (the
-    wrapper observes before it rewards), none counted at kick-off. 'v1': the package's first
-    observation, which trained the shipped agents: distances over the pitch's diagonal (50-60 m,
-    so lambda = 0.03 is 1.5-1.8 m, beyond the 1.25 m at which a walker can touch the ball), the
-    ball's velocity relative to the player's rotating frame projected on the ball -> goal
-    direction, vectors from the player, the flag including this step and the kick-off. Both
-    reward with the paper's Eq. 2 and its kickable test d <= lambda: the wrapper's simple_v2 drops
-    the -dd term once the ball was kickable and tests d < lambda."""
+    'authors' (the default since 2026-12-22): as the authors' wrapper (dm_soccer2gym's
+    DmGoalWrapper), which trained the paper's agents: distances over the field's diagonal
+    (dm_control's field detector, half-size (L - 5.333, W - 5.333): 35-45 m on the authors' pitches;
+    the paper's "field diagonal length"), in the observation, the kickable distance and the dense
+    reward alike; the sigmoid feature projects the ball's world velocity on the 3-D direction from
+    the ball to the opponent goal's centre (dm_control's stats_vel_ball_to_goal); position vectors
+    negated as the authors' code writes them (their angles half a turn from v1's); the kickable flag
+    of the previous step (the wrapper observes before it rewards), none counted at kick-off. 'v1':
+    the package's first observation (the default until 2026-12-22), which trained the shipped
+    agents: distances over the pitch's diagonal (50-60 m, so lambda = 0.03 is 1.5-1.8 m, beyond the
+    1.25 m at which a walker can touch the ball), the ball's velocity relative to the player's
+    rotating frame projected on the ball -> goal direction, vectors from the player, the flag
+    including this step and the kick-off. Both reward with the paper's Eq. 2 and its kickable test d
+    <= lambda: the wrapper's simple_v2 drops the -dd term once the ball was kickable and tests d <
+    lambda."""
     away_features: str | None = None
     """The features of the away team's own observation, `EnvState.away_obs`, for away policies
     trained with other features than `features` (a frozen opponent of the other observation, such

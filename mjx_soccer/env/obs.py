@@ -117,7 +117,7 @@ def _relative_velocity(k: Kinematics, i, target_pos, target_vel):
 
 
 def observe(layout: ArenaLayout, k: Kinematics, pitch: jax.Array, kickable_ever: jax.Array,
-            features: str = "v1") -> jax.Array:
+            features: str) -> jax.Array:
     """Returns f32[A, 18 + 6 (A - 1)] observations for every player (features: EnvConfig's)."""
     authors = features == "authors"
     diag = diagonal(pitch, features)

@@ -20,7 +20,7 @@ from mjx_soccer.env.config import EnvConfig
 from mjx_soccer.env.obs import Kinematics, diagonal, goal_centres
 
 
-def distances(layout: ArenaLayout, k: Kinematics, pitch: jax.Array, features: str = "v1") -> tuple[jax.Array, jax.Array]:
+def distances(layout: ArenaLayout, k: Kinematics, pitch: jax.Array, features: str) -> tuple[jax.Array, jax.Array]:
     """Returns (d f32[A], D f32[2]): normalised player-ball distances and ball-to-goal distances,
     D[l] being the distance to the goal where team l scores (over EnvConfig.features' diagonal)."""
     diag = diagonal(pitch, features)
