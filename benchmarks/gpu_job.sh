@@ -2,7 +2,9 @@
 # The lab notebook's long device jobs, run detached by `gpu_session.sh start PLAN` so that they
 # outlive one device call (each at most 10 minutes). Everything lands in /tmp/job and /tmp/cur;
 # `gpu_session.sh watch` returns the small files as $OUT/job.tgz. benchmarks/RESULTS.md says why
-# each plan has the sizes it has. `gpu_job.sh PLAN [PLAN ...]` runs the plans in turn.
+# each plan has the sizes it has. `gpu_job.sh PLAN [PLAN ...]` runs the plans in turn. Plans train
+# with the default features (`authors` since 2026-12-22; every run before then used `v1`) unless
+# they name one.
 #   curriculum  training throughput, then the curriculum stage by stage (1v0 and its selection;
 #               1v1; 2v2 with HCT), then the payoff benchmark on the 1v0 pool (run 2026-12-13
 #               on an H200, with a render step since dropped: the device image has no libEGL)
@@ -102,6 +104,10 @@
 #               observation: away_features), the ninth session's v1 run's shape and opponent (9M steps:
 #               75 %, H100), then its selection: the two observations against the same opponent;
 #               then a payoff of the shipped v1 1v1 agent against that selection. About 10 minutes.
+#   fast64      issues 3, 4: fast1v1's two levers (bf16 updates, 1/120 s physics) in the shape the 1v1
+#               runs learn in (8,192 x 64): the training chunk with both and with neither, then 1v1
+#               against shipped:1v0 with both, 9M steps as authors1v1 (85.5 %), evaluated in the
+#               0.005 s arena, and its selection. About 8 minutes.
 #   batch1v1    issue 3's 1v1 throughput target (>= 100k env steps/s): the 1v1 training chunk at
 #               4,096 matches and the same reuse (128 samples per env step) in fewer, larger
 #               updates: 64 x 8,192 (the runs' setting, 47,000 env steps/s), 32 x 16,384, 16 x
@@ -313,6 +319,21 @@ $TR0 stage=1v1 opponent=shipped:1v0 batch_size=32768 updates_per_iter=16 compute
 [ "${SELECT:-1}" = 1 ] && select_run fast1v1
 }
 
+fast64() {  # issues 3, 4: fast1v1 (129k env steps/s at 16 x 32,768, but 61 % after 16M steps, 2026-12-22,
+  # H200) against authors1v1 (57k at 8,192 x 64, 85.5 % after 9M): its levers in authors1v1's shape.
+  # Predicted: about 1.6-1.9x authors1v1's rate (near 100k) and, if only the update count cost
+  # fast1v1 its learning, authors1v1's success
+local P="python3 benchmarks/train_profile.py --stage 1v1 --num-envs 4096 --batch-size 8192 --updates 64 --iters 5 --json $J/speed1v1.jsonl"
+step "train_profile 1v1 4,096 x (8,192 x 64) chunks: bf16 and 1/120 s, then neither"
+{ $P --parts chunk --set compute_dtype=bfloat16 --set physics_timestep=1/120
+  $P --parts chunk
+} 2>&1 | quiet >> "$J/profile.log"
+step "1v1 against shipped:1v0 with bf16 and 1/120 s at 4,096 x (8,192 x 64), 9M steps, then its selection"
+$TR stage=1v1 opponent=shipped:1v0 updates_per_iter=64 compute_dtype=bfloat16 physics_timestep=1/120 \
+  eval_physics_timestep=0.005 total_steps=9000000 run_dir=/tmp/cur/fast64 2>&1 | quiet >> "$J/curriculum.log"
+[ "${SELECT:-1}" = 1 ] && select_run fast64
+}
+
 twoseeds1v1() {  # issue 4's 1v1 target (>= 82.5 % in <= 10 minutes) with two seeds in one program: 9M
   # steps each against shipped:1v0 (one seed: 76 % at 8.1M, 75 % at 9M, ninth session, H100), then the
   # selection over both seeds' snapshots; 2 seeds ran 67k env steps/s together (2026-12-21, H200)
@@ -329,7 +350,7 @@ $TR stage=1v1 opponent=shipped:1v0 features=authors updates_per_iter=64 total_st
   run_dir=/tmp/cur/authors1v1 2>&1 | quiet >> "$J/curriculum.log"
 [ "${SELECT:-1}" = 1 ] && { select_run authors1v1
   step "payoff: the shipped v1 1v1 agent against authors1v1's selection, each on its own observation"
-  python3 -m mjx_soccer.evaluate shipped:1v1@0 /tmp/cur/authors1v1 episodes=1000 out=/tmp/cur/authors1v1/vs_v1 \
+  python3 -m mjx_soccer.evaluate shipped:1v1@0 /tmp/cur/authors1v1@0 episodes=1000 out=/tmp/cur/authors1v1/vs_v1 \
     2>&1 | quiet >> "$J/curriculum.log"; }
 }
 
@@ -592,6 +613,7 @@ case "$PLAN" in
   speed1v1rest) speed1v1rest ;;
   twoseeds1v1) twoseeds1v1 ;;
   fast1v1) fast1v1 ;;
+  fast64) fast64 ;;
   bf16train) bf16train ;;
   v1pair) v1pair ;;
   authors1v1) authors1v1 ;;
