@@ -78,9 +78,25 @@ class EvaluateConfig:
                          away_features=away_features)
 
 
+def distinct_agents(params, names: list[str]) -> list[int]:
+    """Indices of the first copy of each agent of one policy file: a later agent of the same name
+    and the same parameters is a copy (a 1v1 run's selected.msgpack is a 2v2 team that may hold
+    its agent twice), kept out so that it is not rated as a competitor of its own."""
+    import jax
+    import numpy as np
+
+    leaves = [np.asarray(x) for x in jax.tree.leaves(params)]
+    keep = []
+    for i, name in enumerate(names):
+        if not any(names[j] == name and all(np.array_equal(x[i], x[j]) for x in leaves) for j in keep):
+            keep.append(i)
+    return keep
+
+
 def population(sources: list[str], cfg: EvaluateConfig):
     """(params [N, ...], NetworkConfig, agent names, teams as tuples of agent indices, team names,
-    each team's features)."""
+    each team's features). A source's copies of one agent count once (distinct_agents); a 2v2
+    team given as one agent plays it in both positions."""
     import jax
     import jax.numpy as jnp
 
@@ -92,6 +108,10 @@ def population(sources: list[str], cfg: EvaluateConfig):
             params, n, meta, agent_names = load_spec(spec)
         except (OSError, ValueError, KeyError) as e:
             raise ConfigError(f"source {str(e).splitlines()[0]}") from None
+        keep = distinct_agents(params, agent_names)
+        if len(keep) < len(agent_names):
+            params = jax.tree.map(lambda x: x[jnp.asarray(keep)], params)
+            agent_names = [agent_names[i] for i in keep]
         path = spec.partition("@")[0]
         if net is not None and n != net:
             raise ConfigError(f"source {spec!r} is not allowed: its network ({n}) differs from the first source's "

@@ -1,5 +1,6 @@
 """The curriculum end to end at smoke size, frozen opponents, selection, matches and the CLIs."""
 
+import dataclasses
 import json
 import os
 
@@ -255,6 +256,26 @@ def _authors_copy(spec, path):
     policy.save_agents(path, params, net, names, {**meta, "features": "authors"})
     assert policy.spec_features(path) == "authors" and policy.spec_features(spec) == "v1"
     return path
+
+
+def test_evaluate_counts_a_source_s_copies_of_one_agent_once(tmp_path):
+    """A 1v1 run's selected.msgpack is a 2v2 team that may hold its agent twice: evaluate rates it
+    once (in 2v2 it plays both positions); two agents of one name but other parameters stay two."""
+    from mjx_soccer.agents import policy
+
+    params, net, meta, names = policy.load_spec("shipped:1v1")
+    twice, other = str(tmp_path / "twice.msgpack"), str(tmp_path / "other.msgpack")
+    policy.save_agents(twice, jax.tree.map(lambda x: jnp.concatenate([x, x]), params), net, names * 2, meta)
+    policy.save_agents(other, jax.tree.map(lambda x: jnp.concatenate([x, x + 1]), params), net, names * 2, meta)
+    cfg = evaluate.EvaluateConfig()
+    got, _, agents, teams, team_names, _ = evaluate.population([twice, other, "shipped:1v1"], cfg)
+    assert agents == ["twice.msgpack", f"other.msgpack:{names[0]}", f"other.msgpack:{names[0]}", "shipped:1v1"]
+    assert teams == [(0,), (1,), (2,), (3,)] and jax.tree.leaves(got)[0].shape[0] == 4
+    for x, y in zip(jax.tree.leaves(got), jax.tree.leaves(params)):
+        np.testing.assert_array_equal(np.asarray(x[0]), np.asarray(y[0]))
+        np.testing.assert_array_equal(np.asarray(x[2]), np.asarray(y[0]) + 1)
+    _, _, _, teams, team_names, _ = evaluate.population([twice, "shipped:1v1"], dataclasses.replace(cfg, format="2v2"))
+    assert teams == [(0, 0), (1, 1)] and team_names == ["twice.msgpackx2", "shipped:1v1x2"]
 
 
 def test_evaluate_refuses_a_2v2_team_of_two_observations(tmp_path, capsys):
