@@ -141,8 +141,8 @@ class TrainConfig:
     """What the observation and the dense reward measure (EnvConfig's option): 'authors' (the
     default), as the authors' wrapper, or 'v1', as the shipped agents were trained (a run written
     2026-12-18 to 2026-12-21 resumes only with features=v1; older ones, whose config.json lacks
-    it, resume as v1: PREDATED). A frozen opponent trained with the other one
-    acts on its own observation (EnvConfig.away_features, from its policy file)."""
+    it, resume as v1: PREDATED). A frozen opponent trained with the other one acts on its own
+    observation (EnvConfig.away_features, from its policy file)."""
     reward: str = "dense"
     time_limit: float | None = None
     eval_control_timestep: float = 0.05

@@ -340,9 +340,9 @@ def test_first_kickable_step_earns_beta_once(compiled):
 
 
 def test_authors_features_measure_the_field_and_flag_kickable_a_step_late(compiled):
-    """features='authors' (the default): distances over the field's diagonal (0.03 x 45.1 m = 1.35 m kickable
-    on this pitch, 1.8 m under v1), nothing kickable at kick-off, and the observed flag one step
-    behind the reward's (the authors' wrapper observes before it rewards)."""
+    """features='authors' (the default): distances over the field's diagonal (0.03 x 45.1 m =
+    1.35 m kickable on this pitch, 1.8 m under v1), nothing kickable at kick-off, and the observed
+    flag one step behind the reward's (the authors' wrapper observes before it rewards)."""
     c = compiled(1, 0, features="authors")
     field_diag = 2 * math.hypot(*FIELD)
     s = placed(c, Setup(((0.0, 0.0, 0.0),), (1.2, 0.0, 0.35)))

@@ -167,11 +167,12 @@ def spec_features(spec: str) -> str:
 
 class Team(NamedTuple):
     """A frozen team (load_team): actor params [size, ...], their NetworkConfig, one name per
-    position, and the features (EnvConfig.features) the agents were trained with and act on."""
+    position, and the features (EnvConfig.features) the agents were trained with and act on
+    (train.load_opponents' Team(None, None, [], None): no team, in 1v0)."""
     params: Any
-    net: NetworkConfig
+    net: NetworkConfig | None
     names: list
-    features: str
+    features: str | None
 
 
 def load_team(spec: str, size: int, features: str | None = None) -> Team:
