@@ -95,8 +95,8 @@
 #               in the 0.005 s arena (eval_physics_timestep). About 6-8 minutes.
 #   twoseeds1v1 issue 4's 1v1 target: 1v1 against shipped:1v0 with 2 seeds in one program, 9M steps each,
 #               then the selection over both seeds' snapshots. About 9 minutes.
-#   bf16train   issue 3: 1v0 with compute_dtype=bfloat16, 2 seeds, 3M steps (v1pair's 1v0 is the float32
-#               side). About 5 minutes.
+#   bf16train   issue 3: 1v0 with compute_dtype=bfloat16, 2 seeds, 3M steps (the float32 side: the authors
+#               plan's 1v0, same features and arena, 2026-12-21, H200: 100 % and 99.6 %). About 5 minutes.
 #   v1pair      issues 4, 6: the authors plan with features=v1 under /tmp/v1 (1v0 2 seeds 3M, its
 #               selection, 1v1 9M against it, its selection), so that authors and v1 1v1 face opponents
 #               selected the same way. About 12 minutes.
@@ -262,9 +262,9 @@ step "train_profile 1v1 4,096 x (32,768 x 16) chunks: bf16, 1/120 s, both x 4 se
 } 2>&1 | quiet >> "$J/profile.log"
 }
 
-bf16train() {  # issue 3: does 1v0 learn as well with the update products in bfloat16? The v1pair
-  # plan's 1v0 shape (2 seeds, 3M steps, snapshots every 40k, the defaults otherwise); run v1pair
-  # first for the float32 side
+bf16train() {  # issue 3: does 1v0 learn as well with the update products in bfloat16? The authors
+  # plan's 1v0 shape (2 seeds, 3M steps, snapshots every 40k, the defaults otherwise, features=authors
+  # now the default), whose run of 2026-12-21 (H200: 100 % and 99.6 % at 3M) is the float32 side
 step "1v0 defaults with compute_dtype=bfloat16, 2 seeds, 3M steps"
 python3 -m mjx_soccer.train stage=1v0 eval_every=1000000 snapshot_every=40000 num_seeds=2 compute_dtype=bfloat16 \
   total_steps=3000000 run_dir=/tmp/bf16/1v0 2>&1 | quiet >> "$J/curriculum.log"
@@ -319,8 +319,8 @@ $TR0 stage=1v1 opponent=shipped:1v0 batch_size=32768 updates_per_iter=16 compute
 [ "${SELECT:-1}" = 1 ] && select_run fast1v1
 }
 
-fast64() {  # issues 3, 4: fast1v1 (129k env steps/s at 16 x 32,768, but 61 % after 16M steps, 2026-12-22,
-  # H200) against authors1v1 (57k at 8,192 x 64, 85.5 % after 9M): its levers in authors1v1's shape.
+fast64() {  # issues 3, 4: fast1v1 (129k env steps/s at 16 x 32,768, but 61 % after 16M steps with v1, 2026-12-22,
+  # H200) against authors1v1 (57k at 8,192 x 64, 85.5 % after 9M): its levers in authors1v1's shape and features.
   # Predicted: about 1.6-1.9x authors1v1's rate (near 100k) and, if only the update count cost
   # fast1v1 its learning, authors1v1's success
 local P="python3 benchmarks/train_profile.py --stage 1v1 --num-envs 4096 --batch-size 8192 --updates 64 --iters 5 --json $J/speed1v1.jsonl"
@@ -335,8 +335,9 @@ $TR stage=1v1 opponent=shipped:1v0 updates_per_iter=64 compute_dtype=bfloat16 ph
 }
 
 twoseeds1v1() {  # issue 4's 1v1 target (>= 82.5 % in <= 10 minutes) with two seeds in one program: 9M
-  # steps each against shipped:1v0 (one seed: 76 % at 8.1M, 75 % at 9M, ninth session, H100), then the
-  # selection over both seeds' snapshots; 2 seeds ran 67k env steps/s together (2026-12-21, H200)
+  # steps each against shipped:1v0 (one seed, features=authors, the default now: 85.5 % at 9M,
+  # authors1v1, 2026-12-22, H200), then the selection over both seeds' snapshots; 2 seeds ran 67k
+  # env steps/s together (2026-12-21, H200)
 step "1v1 against shipped:1v0, 2 seeds (4,096 matches each, 64 x 8,192, 9M steps each), then its selection"
 $TR stage=1v1 opponent=shipped:1v0 updates_per_iter=64 num_seeds=2 total_steps=9000000 run_dir=/tmp/cur/1v1s2 \
   2>&1 | quiet >> "$J/curriculum.log"
@@ -564,7 +565,8 @@ XLA_FLAGS="$flags" $T1 eval_every=1000000 run_dir=/tmp/cur/s1 2>&1 | quiet >> "$
 taus() {  # README known limits (2026-12-18): 64 updates per 1,024 env steps move the target networks
   # 16x more slowly per env step than the authors' one update per env step at the same tau. 1v0 at
   # the defaults, two seeds in one program per tau: 0.005 (the default), 0.02 and 0.08 (16 x 0.005),
-  # 3M steps each (one seed at the default: 65.8-99.8 % at 3M in three H100 runs, README known limits)
+  # 3M steps each (at tau 0.005 with features=authors, the default now: 100 % and 99.6 % at 3M, the
+  # authors plan, 2026-12-21, H200; v1's 65.8-99.8 % in three H100 runs)
 for tau in 0.005 0.02 0.08; do
   step "1v0 defaults, 2 seeds, tau=$tau, 3M steps"
   $T1 num_seeds=2 tau=$tau total_steps=3000000 run_dir=/tmp/cur/tau$tau 2>&1 | quiet >> "$J/curriculum.log"

@@ -38,7 +38,7 @@ configure_cpu_threads()
 import jax.numpy as jnp  # noqa: E402
 
 from mjx_soccer.agents.networks import NetworkConfig, init_params  # noqa: E402
-from mjx_soccer.agents.policy import load_agents  # noqa: E402
+from mjx_soccer.agents.policy import features_of, load_agents  # noqa: E402
 from mjx_soccer.env.config import EnvConfig  # noqa: E402
 from mjx_soccer.evaluation.match import Matches  # noqa: E402
 from mjx_soccer.evaluation.nash import nash_averaging  # noqa: E402
@@ -46,6 +46,9 @@ from mjx_soccer.evaluation.selection import MAX_PAIRINGS, payoff_matrix  # noqa:
 
 
 def population(args):
+    """(params [agents, ...], NetworkConfig, names, features): --agents spread over the pool's
+    policy files, which must share one observation (EnvConfig.features, which the matches then
+    use), or random agents of the default features."""
     if args.pool:
         files = sorted(glob.glob(os.path.join(args.pool, "*.msgpack")))
         if not files:
@@ -59,12 +62,15 @@ def population(args):
         every = [(j, i, f"{os.path.basename(f)}:{name}") for j, (f, (_, _, _, names)) in enumerate(zip(files, loaded))
                  for i, name in enumerate(names)]
         picks = [every[k] for k in np.linspace(0, len(every) - 1, args.agents).round().astype(int)]
+        features = sorted({features_of(loaded[j][2]) for j, _, _ in picks})
+        if len(features) > 1:
+            raise ValueError(f"--pool {args.pool!r} mixes agents trained with features {features}: one at a time")
         params = jax.tree.map(lambda *xs: jnp.stack(xs),
                               *[jax.tree.map(lambda x, i=i: x[i], loaded[j][0]) for j, i, _ in picks])
-        return params, loaded[0][1], [name for _, _, name in picks]
+        return params, loaded[0][1], [name for _, _, name in picks], features[0]
     net = NetworkConfig(n_opponents=0)
     params = jax.vmap(lambda k: init_params(net, k)[0])(jax.random.split(jax.random.PRNGKey(0), args.agents))
-    return params, net, [f"random{i}" for i in range(args.agents)]
+    return params, net, [f"random{i}" for i in range(args.agents)], EnvConfig.features
 
 
 def main(argv=None) -> int:
@@ -87,12 +93,14 @@ def main(argv=None) -> int:
     dev = jax.devices()[0]
     print(f"# device: {dev.device_kind} ({dev.platform}), jax {jax.__version__}; arena options {env_options or 'default'}")
     try:
-        params, net, names = population(args)
+        params, net, names, features = population(args)
     except ValueError as e:
         return refuse(e)
     n = int(args.format[0])
     teams = [(i,) * n for i in range(len(names))]
-    matches = Matches(EnvConfig(home=n, away=n, **env_options), net, net, slots=args.slots)
+    arena = {"features": features} | env_options  # the agents' observation unless --set names one
+    print(f"# features {arena['features']}")
+    matches = Matches(EnvConfig(home=n, away=n, **arena), net, net, slots=args.slots)
     print(f"\n{'pairings':>8} {'episodes':>8} {'first call s':>12} {'warm call s':>11} {'mean length':>11} "
           f"{'match-steps/s':>13} {'best Nash':>10}")
     for ordered in [False] + ([True] if args.ordered else []):

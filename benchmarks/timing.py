@@ -87,11 +87,15 @@ def bench_trainer(stage: str, num_envs: int, batch_size: int, updates: int, *, n
                   buffer_size: int | None = None, overrides=()):
     """The Trainer of a benchmark shape: learning from the first iteration (no random phase, no
     wait for learning_starts); buffer_size None keeps the stage's (configs/); overrides are
-    further key=value tokens."""
+    further key=value tokens. Its frozen opponents have random parameters of the learner's
+    network but act on the observation of the stage's opponent (cfg.opponent's features: the
+    shipped v1 agents by default), as a run against that opponent does."""
+    from mjx_soccer.agents.policy import spec_features
     from mjx_soccer.training.loop import Trainer
 
-    return Trainer(bench_config(stage, num_envs, batch_size, updates, num_seeds=num_seeds,
-                                buffer_size=buffer_size, overrides=overrides))
+    cfg = bench_config(stage, num_envs, batch_size, updates, num_seeds=num_seeds, buffer_size=buffer_size,
+                       overrides=overrides)
+    return Trainer(cfg, opponent_features=spec_features(cfg.opponent) if cfg.teams[1] and cfg.opponent else None)
 
 
 def bench_config(stage: str, num_envs: int, batch_size: int, updates: int, *, num_seeds: int = 1,

@@ -19,7 +19,7 @@ from mjx_soccer.plot import malformed, read_json, read_jsonl, read_metrics
 
 KEY_SETTINGS = ("stage", "num_seeds", "num_envs", "total_steps", "batch_size", "updates_per_iter", "buffer_size",
                 "es", "control_timestep", "eval_control_timestep", "physics_timestep", "eval_physics_timestep", "reward",
-                "opponent", "seed")
+                "features", "opponent", "seed")
 
 
 def _rel(path, base):

@@ -73,7 +73,7 @@ def test_authors_features_match_the_authors_wrapper_on_dm_control():
     """features='authors' against the authors' wrapper's formulas applied to dm_control's own
     observables (parity.authors_features) in the same placed 1v1 state: distances over the
     field's diagonal, negated position vectors, the sigmoid of dm_control's stats_vel_ball_to_goal.
-    Angles compare on the circle. v1 (the default) differs in all three."""
+    Angles compare on the circle. v1 (the default until 2026-12-22) differs in all three."""
     import jax
     import numpy as np
 
