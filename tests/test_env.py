@@ -13,7 +13,15 @@ from mjx_soccer.env import arena
 from mjx_soccer.parity import FIELD, PITCH, Setup, scripted_state, steer_angle
 
 SHAPES = [(1, 0), (1, 1), (2, 2)]
-PITCH_DIAG = 2 * math.hypot(*PITCH)
+
+
+def diagonal(features: str) -> float:
+    """What the test pitch's distances are divided by: the field's diagonal under the authors'
+    features, the pitch's under v1 (written out here, not read from mjx_soccer.env.obs)."""
+    return 2 * math.hypot(*(FIELD if features == "authors" else PITCH))
+
+
+PITCH_DIAG = diagonal("v1")
 
 
 def placed(c, setup):
@@ -314,7 +322,7 @@ def test_goal_needs_the_mouth(compiled):
 def test_moving_towards_the_ball_earns_minus_delta_d(compiled, features):
     """Distances over the field's diagonal (authors) or the pitch's (v1)."""
     c = compiled(1, 0, features=features)
-    diag = 2 * math.hypot(*(FIELD if features == "authors" else PITCH))
+    diag = diagonal(features)
     s = placed(c, Setup(((0.0, 0.0, 0.0),), (10.0, 0.0, 0.35), walker_vel=((3.0, 0.0),)))
     s2 = c.step(s, still(c))
     q = np.asarray(s2.data.qpos)
@@ -344,7 +352,7 @@ def test_authors_features_measure_the_field_and_flag_kickable_a_step_late(compil
     1.35 m kickable on this pitch, 1.8 m under v1), nothing kickable at kick-off, and the observed
     flag one step behind the reward's (the authors' wrapper observes before it rewards)."""
     c = compiled(1, 0, features="authors")
-    field_diag = 2 * math.hypot(*FIELD)
+    field_diag = diagonal("authors")
     s = placed(c, Setup(((0.0, 0.0, 0.0),), (1.2, 0.0, 0.35)))
     assert not bool(s.kickable_ever[0]) and float(s.obs[0, 17]) == 0.0  # within reach at kick-off
     np.testing.assert_allclose(float(s.obs[0, 0]), 1.2 / field_diag, atol=1e-5)
@@ -379,7 +387,7 @@ def test_an_away_team_of_other_features_acts_on_its_own_observation(compiled, fe
     same_view(a, b)
     assert a.away_obs.shape == (1, ref.env.observation_size)
     assert (bool(a.kickable_ever[1]), bool(a.away_kickable_ever[1])) == (features == "v1", away == "v1")
-    diag = 2 * math.hypot(*(FIELD if features == "authors" else PITCH))
+    diag = diagonal(features)
     np.testing.assert_allclose(float(a.obs[1, 0]), 1.5 / diag, atol=1e-4)  # obs keeps `features`
     assert not np.allclose(np.asarray(a.obs[1]), np.asarray(a.away_obs[0]), atol=1e-3)
 
