@@ -141,8 +141,8 @@ class TrainConfig:
     """What the observation and the dense reward measure (EnvConfig's option): 'authors' (the
     default), as the authors' wrapper, or 'v1', as the shipped agents were trained (the default
     until 2026-12-22: a v1 run resumes only with features=v1, also one from before the option,
-    whose config.json lacks it and reads as v1: PREDATED). A frozen opponent trained with the other one acts on its own
-    observation (EnvConfig.away_features, from its policy file)."""
+    whose config.json lacks it and reads as v1: PREDATED). A frozen opponent trained with the
+    other one acts on its own observation (EnvConfig.away_features, from its policy file)."""
     reward: str = "dense"
     time_limit: float | None = None
     eval_control_timestep: float = 0.05
