@@ -293,44 +293,29 @@ def write_gif(frames, path: str, fps: float) -> None:
         imgs[0].save(tmp, format="GIF", save_all=True, append_images=imgs[1:], duration=int(1000 / fps), loop=0)
 
 
-def match_config(home_spec: str, away_spec: str | None, cfg: RenderConfig):
-    """The EnvConfig of the rendered matches: cfg's format and steps, each team acting on the
-    observation its agents were trained with (features, away_features). ConfigError naming the side."""
-    from mjx_soccer.agents.policy import spec_features
+def match(home_spec: str, away_spec: str | None, cfg: RenderConfig) -> tuple:
+    """(EnvConfig, home policy.Team, away policy.Team) of the rendered matches: cfg's format and
+    steps, each side's policy file read once and each team acting on the observation its agents
+    were trained with (features, away_features). The away team is Team(None, None, [], None) in
+    1v0; without AWAY, HOME plays both sides. ConfigError naming the side."""
+    from mjx_soccer.agents.policy import Team, load_playing_team
     from mjx_soccer.env.config import EnvConfig
 
-    def observation(spec, side):
+    def team(spec, size, n_opponents, side):
         try:
-            return spec_features(spec)
+            return load_playing_team(spec, size, n_opponents)
         except (OSError, ValueError, KeyError) as e:
             raise ConfigError(f"{side} {str(e).splitlines()[0]}") from None
 
-    h, a = int(cfg.format[0]), int(cfg.format[2])
-    features = observation(home_spec, "HOME")
-    away_features = (observation(away_spec, "AWAY") if away_spec else features) if a else None
+    h, a = int(cfg.format[0]), int(cfg.format[2])  # 1v0, 1v1 or 2v2 (RenderConfig): a is 0 or h
+    home = team(home_spec, h, a, "HOME")
+    away = (team(away_spec, a, h, "AWAY") if away_spec else home) if a else Team(None, None, [], None)
     try:
-        return EnvConfig(home=h, away=a, control_timestep=cfg.control_timestep, time_limit=cfg.time_limit,
-                         features=features, away_features=away_features)
+        env_cfg = EnvConfig(home=h, away=a, control_timestep=cfg.control_timestep, time_limit=cfg.time_limit,
+                            features=home.features, away_features=away.features)
     except ValueError as e:
         raise ConfigError(str(e).splitlines()[0]) from None
-
-
-def match_teams(home_spec: str, away_spec: str | None, env_cfg) -> tuple:
-    """(home, away) policy.Teams of match_config's matches: each team loaded for the observation
-    it acts on (away: Team(None, None, [], None) in 1v0; HOME plays both sides without AWAY).
-    ConfigError naming the side."""
-    from mjx_soccer.agents.policy import Team, load_playing_team
-
-    def team(spec, size, n_opponents, side, features):
-        try:
-            return load_playing_team(spec, size, n_opponents, features)
-        except (OSError, ValueError, KeyError) as e:
-            raise ConfigError(f"{side} {str(e).splitlines()[0]}") from None
-
-    h, a = env_cfg.home, env_cfg.away
-    home = team(home_spec, h, a, "HOME", env_cfg.features)
-    away = team(away_spec or home_spec, a, h, "AWAY", env_cfg.away_features) if a else Team(None, None, [], None)
-    return home, away
+    return env_cfg, home, away
 
 
 def render(home_spec: str, away_spec: str | None, cfg: RenderConfig, log=print) -> dict:
@@ -338,10 +323,9 @@ def render(home_spec: str, away_spec: str | None, cfg: RenderConfig, log=print) 
 
     from mjx_soccer.env import SoccerEnv
 
-    env_cfg = match_config(home_spec, away_spec, cfg)
+    env_cfg, (home, home_net, home_names, _), (away, away_net, away_names, _) = match(home_spec, away_spec, cfg)
     a = env_cfg.away
     env = SoccerEnv(env_cfg)
-    (home, home_net, home_names, _), (away, away_net, away_names, _) = match_teams(home_spec, away_spec, env_cfg)
     traj = rollout(env, home_net, away_net, home, away, jax.random.PRNGKey(cfg.seed), cfg.matches, cfg.steps)
     os.makedirs(cfg.out, exist_ok=True)
     painter = Painter(env, cfg.width, cfg.height, cfg.camera)

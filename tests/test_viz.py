@@ -182,34 +182,28 @@ def test_render_bad_sources_exit_2_naming_the_side(args, needle, capsys):
 
 def test_render_gives_each_team_the_observation_it_was_trained_with(tmp_path):
     """A home team trained with v1 against an away team trained with the authors' features: the
-    match keeps each team's (EnvConfig.features and away_features) and loads each team for it;
-    self-play and 1v0 have one."""
-    import dataclasses
-
+    match keeps each team's (EnvConfig.features and away_features), each file read once;
+    self-play and 1v0 have one observation."""
     import jax
 
     from mjx_soccer import render
     from mjx_soccer.agents import policy
-    from mjx_soccer.config import ConfigError
 
     params, net, meta, names = policy.load_spec("shipped:1v0")
     other = str(tmp_path / "authors.msgpack")
     policy.save_agents(other, params, net, names, {**meta, "features": "authors"})
     fmt = lambda f: render.RenderConfig(format=f)  # noqa: E731
-    mixed = render.match_config("shipped:1v0", other, fmt("1v1"))
+    mixed, (home, _, home_names, home_features), (away, away_net, away_names, away_features) = \
+        render.match("shipped:1v0", other, fmt("1v1"))
     assert (mixed.features, mixed.away_features, mixed.other_away_features) == ("v1", "authors", "authors")
-    assert (render.match_config(other, None, fmt("1v1")).other_away_features,
-            render.match_config(other, None, fmt("1v0")).away_features) == (None, None)
-    assert render.match_config(other, None, fmt("1v1")).features == "authors"
-    (home, _, home_names, home_features), (away, away_net, away_names, away_features) = \
-        render.match_teams("shipped:1v0", other, mixed)
     assert (home_names, away_names, away_net.n_opponents) == (names, names, 0)
     assert (home_features, away_features) == ("v1", "authors")
     for x, y in zip(jax.tree.leaves(away), jax.tree.leaves(params)):
         np.testing.assert_array_equal(np.asarray(x), np.asarray(y))
-    with pytest.raises(ConfigError, match=f"AWAY {other!r} was trained with features='authors', not the "
-                                          "features='v1' of this match"):
-        render.match_teams("shipped:1v0", other, dataclasses.replace(mixed, away_features="v1"))
+    selfplay, home, away = render.match(other, None, fmt("1v1"))
+    assert (selfplay.features, selfplay.other_away_features) == ("authors", None) and away is home
+    alone, _, away = render.match(other, None, fmt("1v0"))
+    assert (alone.features, alone.away_features, away.params, away.names) == ("authors", None, None, [])
 
 
 def _one_error_line(capsys) -> str:

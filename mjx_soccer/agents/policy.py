@@ -175,16 +175,12 @@ class Team(NamedTuple):
     features: str | None
 
 
-def load_team(spec: str, size: int, features: str | None = None) -> Team:
-    """The Team of `size` from a policy spec (load_spec). A single agent fills a team of two by
-    playing both positions. features: the observation the team will act on (EnvConfig.features,
-    or away_features for an away team), which the agents must have been trained on (ValueError
-    naming spec); None: any."""
+def load_team(spec: str, size: int) -> Team:
+    """The Team of `size` from a policy spec (load_spec), with the features its agents were
+    trained with (features_of), which it must act on. A single agent fills a team of two by
+    playing both positions."""
     params, net, meta, names = load_spec(spec)
     theirs = features_of(meta)
-    if features is not None and theirs != features:
-        raise ValueError(f"{spec!r} was trained with features={theirs!r}, not the features={features!r} of "
-                         f"this match: set features={theirs} or pick agents trained with features={features}")
     n = len(names)
     if n == size:
         return Team(params, net, names, theirs)
@@ -194,10 +190,10 @@ def load_team(spec: str, size: int, features: str | None = None) -> Team:
                      f"pick one with @INDEX")
 
 
-def load_playing_team(spec: str, size: int, n_opponents: int, features: str | None = None) -> Team:
+def load_playing_team(spec: str, size: int, n_opponents: int) -> Team:
     """load_team, checked to play a match against n_opponents (ValueError naming spec if its
     network cannot read that match's observation)."""
-    team = load_team(spec, size, features)
+    team = load_team(spec, size)
     try:
         view_indices(team.net, 0, n_opponents, size - 1)
     except ValueError as e:
