@@ -80,8 +80,9 @@ class EvaluateConfig:
 
 def distinct_agents(params, names: list[str]) -> list[int]:
     """Indices of the first copy of each agent of one policy file: a later agent of the same name
-    and the same parameters is a copy (a 1v1 run's selected.msgpack is a 2v2 team that may hold
-    its agent twice), kept out so that it is not rated as a competitor of its own."""
+    and the same parameters is a copy (a 1v1 selection written before 2026-12-22's thirty-sixth
+    session holds an agent paired with itself twice; a file anyone assembles may too), kept out so
+    that it is not rated as a competitor of its own."""
     import jax
     import numpy as np
 
@@ -93,6 +94,32 @@ def distinct_agents(params, names: list[str]) -> list[int]:
     return keep
 
 
+def agent_labels(sources: list[str], agents: list[list[tuple[int, str]]]) -> list[str]:
+    """One distinct name per agent, in order. agents: per source, its (index in the source's
+    file, agent name) pairs. A source is named by its last path part as given (a run directory,
+    a file, FILE@I), by the whole spec where another source shares that part; a source of several
+    agents names each `SOURCE:AGENT`, or `SOURCE@I:AGENT` (FILE@I reads it back) where the file
+    holds two different agents of one name; a source given twice marks its later copies #2, #3."""
+    def last(spec):
+        path, at, pick = spec.partition("@")
+        return (os.path.basename(os.path.normpath(path)) or path) + at + pick
+
+    short = [last(s) for s in sources]
+    labels = [os.path.normpath(s) if any(short[j] == short[k] and sources[j] != s for j in range(len(sources)))
+              else short[k] for k, s in enumerate(sources)]
+    names = []
+    for label, members in zip(labels, agents):
+        repeated = {a for _, a in members if sum(a == b for _, b in members) > 1}
+        names += [label if len(members) == 1 else f"{label}@{i}:{a}" if a in repeated else f"{label}:{a}"
+                  for i, a in members]
+    seen: dict[str, int] = {}
+    for k, name in enumerate(names):
+        seen[name] = seen.get(name, 0) + 1
+        if seen[name] > 1:
+            names[k] = f"{name}#{seen[name]}"
+    return names
+
+
 def population(sources: list[str], cfg: EvaluateConfig):
     """(params [N, ...], NetworkConfig, agent names, teams as tuples of agent indices, team names,
     each team's features). A source's copies of one agent count once (distinct_agents); a 2v2
@@ -102,7 +129,7 @@ def population(sources: list[str], cfg: EvaluateConfig):
 
     from mjx_soccer.agents.policy import features_of, load_spec
 
-    parts, names, groups, net, agent_features = [], [], [], None, []
+    parts, members, groups, net, agent_features, count = [], [], [], None, [], 0
     for spec in sources:
         try:
             params, n, meta, agent_names = load_spec(spec)
@@ -111,19 +138,17 @@ def population(sources: list[str], cfg: EvaluateConfig):
         keep = distinct_agents(params, agent_names)
         if len(keep) < len(agent_names):
             params = jax.tree.map(lambda x: x[jnp.asarray(keep)], params)
-            agent_names = [agent_names[i] for i in keep]
-        path = spec.partition("@")[0]
+        members.append([(i, agent_names[i]) for i in keep])
         if net is not None and n != net:
             raise ConfigError(f"source {spec!r} is not allowed: its network ({n}) differs from the first source's "
                               f"({net}); evaluate one architecture at a time")
         net = n
-        label = os.path.basename(os.path.normpath(path)) or path
-        start = len(names)
-        names += [f"{label}:{a}" if len(agent_names) > 1 else label for a in agent_names]
-        groups.append(list(range(start, len(names))))
-        agent_features += [features_of(meta)] * len(agent_names)
+        groups.append(list(range(count, count + len(keep))))
+        count += len(keep)
+        agent_features += [features_of(meta)] * len(keep)
         parts.append(params)
     params = jax.tree.map(lambda *xs: jnp.concatenate(xs), *parts)
+    names = agent_labels(sources, members)
     if cfg.format == "1v1":
         teams = [(i,) for i in range(len(names))]
     elif cfg.teams == "all":

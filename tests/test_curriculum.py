@@ -259,7 +259,7 @@ def _authors_copy(spec, path):
 
 
 def test_evaluate_counts_a_source_s_copies_of_one_agent_once(tmp_path):
-    """A 1v1 run's selected.msgpack is a 2v2 team that may hold its agent twice: evaluate rates it
+    """A 1v1 selection written before 2026-12-22 holds an agent paired with itself twice: evaluate rates it
     once (in 2v2 it plays both positions); two agents of one name but other parameters stay two."""
     from mjx_soccer.agents import policy
 
@@ -269,13 +269,24 @@ def test_evaluate_counts_a_source_s_copies_of_one_agent_once(tmp_path):
     policy.save_agents(other, jax.tree.map(lambda x: jnp.concatenate([x, x + 1]), params), net, names * 2, meta)
     cfg = evaluate.EvaluateConfig()
     got, _, agents, teams, team_names, _ = evaluate.population([twice, other, "shipped:1v1"], cfg)
-    assert agents == ["twice.msgpack", f"other.msgpack:{names[0]}", f"other.msgpack:{names[0]}", "shipped:1v1"]
+    assert agents == ["twice.msgpack", f"other.msgpack@0:{names[0]}", f"other.msgpack@1:{names[0]}", "shipped:1v1"]
     assert teams == [(0,), (1,), (2,), (3,)] and jax.tree.leaves(got)[0].shape[0] == 4
     for x, y in zip(jax.tree.leaves(got), jax.tree.leaves(params)):
         np.testing.assert_array_equal(np.asarray(x[0]), np.asarray(y[0]))
         np.testing.assert_array_equal(np.asarray(x[2]), np.asarray(y[0]) + 1)
     _, _, _, teams, team_names, _ = evaluate.population([twice, "shipped:1v1"], dataclasses.replace(cfg, format="2v2"))
     assert teams == [(0, 0), (1, 1)] and team_names == ["twice.msgpackx2", "shipped:1v1x2"]
+
+
+def test_evaluate_names_every_competitor_once():
+    """Competitor names stay apart where sources share a last path part (two roots' 1v1 runs), pick
+    agents of one file (FILE@I), hold two agents of one name, or are given twice."""
+    labels = evaluate.agent_labels(
+        ["runs/a/1v1", "runs/b/1v1/", "shipped:1v0", "shipped:1v0@0", "f.msgpack", "g.msgpack", "shipped:1v0"],
+        [[(0, "s0")], [(0, "s0")], [(0, "s0")], [(0, "s0")], [(0, "x"), (1, "x"), (2, "y")], [(0, "x"), (1, "y")],
+         [(0, "s0")]])
+    assert labels == ["runs/a/1v1", "runs/b/1v1", "shipped:1v0", "shipped:1v0@0", "f.msgpack@0:x", "f.msgpack@1:x",
+                      "f.msgpack:y", "g.msgpack:x", "g.msgpack:y", "shipped:1v0#2"]
 
 
 def test_evaluate_refuses_a_2v2_team_of_two_observations(tmp_path, capsys):
