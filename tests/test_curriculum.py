@@ -27,11 +27,14 @@ def test_curriculum_runs_every_stage_and_selection(curriculum_run):
         assert json.load(f)["opponent"] == os.path.join(root, "1v0")
     with open(os.path.join(root, "2v2", "config.json")) as f:
         assert json.load(f)["opponent"] == os.path.join(root, "1v1")
-    # 1v0 selection: one agent, compared in 1v1; 1v1 selection: a team of two, compared in 2v2.
+    # 1v0 selection: one agent, compared in 1v1; 1v1 selection: a team of two, compared in 2v2,
+    # whose file holds each of its agents once (an agent paired with itself: one agent).
     _, net0, meta0, names0 = load_agents(os.path.join(root, "1v0", "selected.msgpack"))
     assert len(names0) == 1 and net0.n_opponents == 0 and meta0["stage"] == "1v0"
     _, net1, _, names1 = load_agents(os.path.join(root, "1v1", "selected.msgpack"))
-    assert len(names1) == 2 and net1.n_opponents == 1
+    units1 = summary["1v1"]["selected"]["units"]
+    assert len(units1) == 2 and names1 == list(dict.fromkeys(units1)) and net1.n_opponents == 1
+    assert summary["1v1"]["selected"]["members"] == names1
     # 2v2 selection: a team of the two learners of one seed at one snapshot, as they trained.
     _, net2, meta2, names2 = load_agents(os.path.join(root, "2v2", "selected.msgpack"))
     assert net2.n_opponents == 2 and net2.n_teammates == 1 and meta2["stage"] == "2v2"

@@ -21,7 +21,8 @@ The paper selects after stages 1 and 2 only; the 2v2 selection applies its stage
 third stage's teams, so that a curriculum ends with one team to ship, evaluate and render.
 
 `select(run_dir)` writes run_dir/selection.json (every number above) and run_dir/selected.msgpack
-(the selected agent, or team of two, as a policy file any stage's `opponent=` reads).
+(the selected agent, or team of two, as a policy file any stage's `opponent=` reads). A 1v1 agent
+selected in a team with itself is written once: a one-agent file plays both 2v2 positions.
 """
 
 from __future__ import annotations
@@ -261,7 +262,7 @@ def select(run_dir: str, cfg: SelectionConfig = SelectionConfig(), log=print) ->
     payoff, pairings = payoff_matrix(Matches(match_cfg, net, net, slots=cfg.slots), params, teams,
                                      jax.random.fold_in(key, 1), cfg.payoff_episodes)
     chosen = pick(payoff)
-    team = teams[chosen["index"]]
+    team = tuple(dict.fromkeys(teams[chosen["index"]]))  # a 1v1 agent paired with itself: written once
     team_names = [pool.agents[i] for i in team]
     picked = [names[u] for u in competitors[chosen["index"]]]  # the selected units
 
