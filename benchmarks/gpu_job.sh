@@ -110,7 +110,8 @@
 #               0.005 s arena, and its selection. About 8 minutes.
 #   fast2v2     issue 4's 2v2 target: target2v2 (authors, 2026-12-22, H100: 71.0 % after 10M steps in
 #               8.9 minutes, flat from 8M) with fast64's levers (bf16 updates, 1/120 s physics; evaluated
-#               in the 0.005 s arena), 18M steps in the same 10 minutes, then its selection. About 10 minutes.
+#               in the 0.005 s arena), 18M steps in the same 10 minutes, then its selection (45 snapshot
+#               teams: about 3 minutes). About 13 minutes.
 #   seeds64     issue 3: fast64's chunk (both levers, 8,192 x 64: 87,906 env steps/s on an H100) with 2
 #               and 4 seeds in one program. About 3 minutes.
 #   batch1v1    issue 3's 1v1 throughput target (>= 100k env steps/s): the 1v1 training chunk at
