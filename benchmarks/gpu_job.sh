@@ -110,7 +110,7 @@
 #               0.005 s arena, and its selection. About 8 minutes.
 #   fast2v2     issue 4's 2v2 target: target2v2 (authors, 2026-12-22, H100: 71.0 % after 10M steps in
 #               8.9 minutes, flat from 8M) with fast64's levers (bf16 updates, 1/120 s physics; evaluated
-#               in the 0.005 s arena), 18M steps in the same 10 minutes, then its selection (45 snapshot
+#               in the 0.005 s arena), 18M steps in about target2v2's 8.9 minutes, then its selection (45 snapshot
 #               teams: about 3 minutes). About 13 minutes.
 #   seeds64     issue 3: fast64's chunk (both levers, 8,192 x 64: 87,906 env steps/s on an H100) with 2
 #               and 4 seeds in one program. About 3 minutes.
@@ -343,21 +343,21 @@ $TR stage=1v1 opponent=shipped:1v0 updates_per_iter=64 compute_dtype=bfloat16 ph
 fast2v2() {  # issue 4: target2v2 (71.0 % at 8M and 10M, 34,198 env steps/s, 2026-12-22, H100) with
   # fast64's levers (1.72x in 1v1's chunk, same H100). Predicted: about 1.6x target2v2's rate (near
   # 55,000), so 18M steps in target2v2's 8.9 minutes; whether 2v2 passes 71 % with the steps is the question
-  local s2=${STEPS_2V2:-18000000}
-  step "2v2 with HCT, bf16 and 1/120 s against shipped:1v1 (4,096 matches, 32 x 8,192, $s2 steps), then its selection"
-  $TR stage=2v2 opponent=shipped:1v1 control_timestep=0.1 updates_per_iter=32 compute_dtype=bfloat16 \
-    physics_timestep=1/120 eval_physics_timestep=0.005 total_steps=$s2 run_dir=/tmp/cur/fast2v2 2>&1 | quiet >> "$J/curriculum.log"
-  [ "${SELECT:-1}" = 1 ] && select_run fast2v2
+local s2=${STEPS_2V2:-18000000}
+step "2v2 with HCT, bf16 and 1/120 s against shipped:1v1 (4,096 matches, 32 x 8,192, $s2 steps), then its selection"
+$TR stage=2v2 opponent=shipped:1v1 control_timestep=0.1 updates_per_iter=32 compute_dtype=bfloat16 \
+  physics_timestep=1/120 eval_physics_timestep=0.005 total_steps=$s2 run_dir=/tmp/cur/fast2v2 2>&1 | quiet >> "$J/curriculum.log"
+[ "${SELECT:-1}" = 1 ] && select_run fast2v2
 }
 
 seeds64() {  # issue 3: fast64's chunk with 2 and 4 seeds (1 seed: 87,906 env steps/s, 2026-12-22, H100;
   # 4 seeds at 16 x 32,768: 133,514). Predicted from seeds1v1 (float32, 2026-12-21, H200: 57k, 67k, 74k
   # for 1, 2, 4 seeds): about 1.2x and 1.3x one seed, so 4 seeds past 100k in the shape that learns
-  local P="python3 benchmarks/train_profile.py --stage 1v1 --num-envs 4096 --batch-size 8192 --updates 64 --iters 5 --json $J/speed1v1.jsonl"
-  step "train_profile 1v1 4,096 x (8,192 x 64) chunks, bf16 and 1/120 s, 2 and 4 seeds"
-  { $P --num-seeds 2 --parts chunk --set compute_dtype=bfloat16 --set physics_timestep=1/120
-    $P --num-seeds 4 --parts chunk --set compute_dtype=bfloat16 --set physics_timestep=1/120
-  } 2>&1 | quiet >> "$J/profile.log"
+local P="python3 benchmarks/train_profile.py --stage 1v1 --num-envs 4096 --batch-size 8192 --updates 64 --iters 5 --json $J/speed1v1.jsonl"
+step "train_profile 1v1 4,096 x (8,192 x 64) chunks, bf16 and 1/120 s, 2 and 4 seeds"
+{ $P --num-seeds 2 --parts chunk --set compute_dtype=bfloat16 --set physics_timestep=1/120
+  $P --num-seeds 4 --parts chunk --set compute_dtype=bfloat16 --set physics_timestep=1/120
+} 2>&1 | quiet >> "$J/profile.log"
 }
 
 twoseeds1v1() {  # issue 4's 1v1 target (>= 82.5 % in <= 10 minutes) with two seeds in one program: 9M

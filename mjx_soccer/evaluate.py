@@ -98,8 +98,8 @@ def agent_labels(sources: list[str], agents: list[list[tuple[int, str]]]) -> lis
     """One distinct name per agent, in order. agents: per source, its (index in the source's
     file, agent name) pairs. A source is named by its last path part as given (a run directory,
     a file, FILE@I), by the whole spec where another source shares that part; a source of several
-    agents names each `SOURCE:AGENT`, or `SOURCE@I:AGENT` (FILE@I reads it back) where the file
-    holds two different agents of one name; a source given twice marks its later copies #2, #3."""
+    agents names each `SOURCE:AGENT`, or `SOURCE@I:AGENT` (I: the agent's index in the file) where
+    the file holds two different agents of one name; a name given again gets #2, #3, ..."""
     def last(spec):
         path, at, pick = spec.partition("@")
         return (os.path.basename(os.path.normpath(path)) or path) + at + pick
@@ -112,11 +112,13 @@ def agent_labels(sources: list[str], agents: list[list[tuple[int, str]]]) -> lis
         repeated = {a for _, a in members if sum(a == b for _, b in members) > 1}
         names += [label if len(members) == 1 else f"{label}@{i}:{a}" if a in repeated else f"{label}:{a}"
                   for i, a in members]
-    seen: dict[str, int] = {}
+    taken: set[str] = set()
     for k, name in enumerate(names):
-        seen[name] = seen.get(name, 0) + 1
-        if seen[name] > 1:
-            names[k] = f"{name}#{seen[name]}"
+        n = 1
+        while names[k] in taken:
+            n += 1
+            names[k] = f"{name}#{n}"
+        taken.add(names[k])
     return names
 
 

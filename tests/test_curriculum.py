@@ -285,11 +285,12 @@ def test_evaluate_names_every_competitor_once():
     """Competitor names stay apart where sources share a last path part (two roots' 1v1 runs), pick
     agents of one file (FILE@I), hold two agents of one name, or are given twice."""
     labels = evaluate.agent_labels(
-        ["runs/a/1v1", "runs/b/1v1/", "shipped:1v0", "shipped:1v0@0", "f.msgpack", "g.msgpack", "shipped:1v0"],
+        ["runs/a/1v1", "runs/b/1v1/", "shipped:1v0", "shipped:1v0@0", "f.msgpack", "g.msgpack", "shipped:1v0",
+         "shipped:1v0#2", "shipped:1v0"],
         [[(0, "s0")], [(0, "s0")], [(0, "s0")], [(0, "s0")], [(0, "x"), (1, "x"), (2, "y")], [(0, "x"), (1, "y")],
-         [(0, "s0")]])
+         [(0, "s0")], [(0, "s0")], [(0, "s0")]])
     assert labels == ["runs/a/1v1", "runs/b/1v1", "shipped:1v0", "shipped:1v0@0", "f.msgpack@0:x", "f.msgpack@1:x",
-                      "f.msgpack:y", "g.msgpack:x", "g.msgpack:y", "shipped:1v0#2"]
+                      "f.msgpack:y", "g.msgpack:x", "g.msgpack:y", "shipped:1v0#2", "shipped:1v0#2#2", "shipped:1v0#3"]
 
 
 def test_evaluate_refuses_a_2v2_team_of_two_observations(tmp_path, capsys):
@@ -360,6 +361,25 @@ def test_the_shipped_2v2_team_evaluates_without_training(tmp_path):
     assert evaluate.main(["shipped:2v2", "shipped:2v2", "format=2v2", "episodes=2", "slots=8", f"out={out}"]) == 0
     rep = json.loads((out / "payoff.json").read_text())
     assert np.array(rep["payoff"]).shape == (2, 2) and rep["competitors"][0].startswith("shipped:2v2")
+
+
+@pytest.mark.slow
+def test_a_1v1_agent_selected_with_itself_is_written_once(curriculum_run, tmp_path):
+    """One finalist leaves one candidate, its agent paired with itself: selected.msgpack holds
+    that agent once, and a 2v2 stage's load fills both positions with it."""
+    import shutil
+
+    root, _, _ = curriculum_run
+    run_dir = str(tmp_path / "1v1")
+    shutil.copytree(os.path.join(root, "1v1"), run_dir)  # the fixture's own selection stays
+    cfg = SelectionConfig(task_episodes=2, payoff_episodes=2, max_finalists=1, slots=8)
+    rep = selection.select(run_dir, cfg, log=lambda _: None)
+    (unit,) = rep["finalists"]
+    assert rep["candidates"] == [f"{unit}+{unit}"] and rep["selected"]["units"] == [unit, unit]
+    params, _, _, names = load_agents(os.path.join(run_dir, "selected.msgpack"))
+    assert names == rep["selected"]["members"] == [unit] and jax.tree.leaves(params)[0].shape[0] == 1
+    team = load_team(run_dir, 2)
+    assert team.names == [unit, unit] and jax.tree.leaves(team.params)[0].shape[0] == 2
 
 
 @pytest.mark.slow
