@@ -343,9 +343,11 @@ $TR stage=1v1 opponent=shipped:1v0 updates_per_iter=64 compute_dtype=bfloat16 ph
 fast2v2() {  # issue 4: target2v2 (71.0 % at 8M and 10M, 34,198 env steps/s, 2026-12-22, H100) with
   # fast64's levers (1.72x in 1v1's chunk, same H100). Predicted: about 1.6x target2v2's rate (near
   # 55,000), so 18M steps in target2v2's 8.9 minutes; whether 2v2 passes 71 % with the steps is the question
-local s2=${STEPS_2V2:-18000000}
-step "2v2 with HCT, bf16 and 1/120 s against shipped:1v1 (4,096 matches, 32 x 8,192, $s2 steps), then its selection"
-$TR stage=2v2 opponent=shipped:1v1 control_timestep=0.1 updates_per_iter=32 compute_dtype=bfloat16 \
+# SEEDS_2V2=2 STEPS_2V2=12000000: two seeds in one program instead (its training return was flat from
+# 7.5M: is 71 % the seed's?), 12M each, and the selection over both (about 60 teams, 4 minutes)
+local s2=${STEPS_2V2:-18000000} seeds=${SEEDS_2V2:-1}
+step "2v2 with HCT, bf16 and 1/120 s against shipped:1v1 (4,096 matches, 32 x 8,192, $seeds seed(s), $s2 steps each), then its selection"
+$TR stage=2v2 opponent=shipped:1v1 control_timestep=0.1 updates_per_iter=32 compute_dtype=bfloat16 num_seeds=$seeds \
   physics_timestep=1/120 eval_physics_timestep=0.005 total_steps=$s2 run_dir=/tmp/cur/fast2v2 2>&1 | quiet >> "$J/curriculum.log"
 [ "${SELECT:-1}" = 1 ] && select_run fast2v2
 }
