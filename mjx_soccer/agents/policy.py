@@ -180,12 +180,12 @@ def load_team(spec: str, size: int) -> Team:
     trained with (features_of), which it must act on. A single agent fills a team of two by
     playing both positions."""
     params, net, meta, names = load_spec(spec)
-    theirs = features_of(meta)
+    features = features_of(meta)
     n = len(names)
     if n == size:
-        return Team(params, net, names, theirs)
+        return Team(params, net, names, features)
     if n == 1:
-        return Team(jax.tree.map(lambda x: jnp.repeat(x, size, axis=0), params), net, names * size, theirs)
+        return Team(jax.tree.map(lambda x: jnp.repeat(x, size, axis=0), params), net, names * size, features)
     raise ValueError(f"{spec!r} holds {n} agents ({', '.join(names)}): this stage needs {size}; "
                      f"pick one with @INDEX")
 
