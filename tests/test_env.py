@@ -293,6 +293,23 @@ def test_observation_layout(compiled):
     assert float(s.obs[0, 17]) == 1.0  # 1.2 m < 0.03 * diagonal = 1.8 m
 
 
+@pytest.mark.parametrize("features", ["v1", "authors"])
+def test_observe_gives_any_players_rows(features):
+    """observe(players=range(2, 4)) (the away team's observation under other features) is the
+    whole observation's rows 2 and 3, for 2v2 kinematics drawn at random."""
+    from mjx_soccer.env import obs as obs_lib
+
+    env = make(2, 2, features=features)
+    m = env.mj_model
+    qpos, qvel, qacc = (jax.random.normal(jax.random.PRNGKey(i), (n,)) for i, n in enumerate((m.nq, m.nv, m.nv)))
+    k = obs_lib.kinematics(env.layout, qpos, qvel, qacc)
+    pitch, kickable = jnp.asarray(PITCH), jnp.array([True, False, False, True])
+    full = obs_lib.observe(env.layout, k, pitch, kickable, features)
+    rows = obs_lib.observe(env.layout, k, pitch, kickable, features, players=range(2, 4))
+    assert full.shape == (4, env.observation_size) and rows.shape == (2, env.observation_size)
+    np.testing.assert_array_equal(np.asarray(rows), np.asarray(full[2:]))
+
+
 @pytest.mark.parametrize("sign", [1, -1])
 def test_goal_terminates_and_pays_alpha(compiled, sign):
     c = compiled(1, 1)

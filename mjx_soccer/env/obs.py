@@ -117,8 +117,9 @@ def _relative_velocity(k: Kinematics, i, target_pos, target_vel):
 
 
 def observe(layout: ArenaLayout, k: Kinematics, pitch: jax.Array, kickable_ever: jax.Array,
-            features: str) -> jax.Array:
-    """Returns f32[A, 18 + 6 (A - 1)] observations for every player (features: EnvConfig's)."""
+            features: str, players: range | None = None) -> jax.Array:
+    """Returns f32[P, 18 + 6 (A - 1)] observations (features: EnvConfig's) of `players` (indices
+    into the A players; all of them by default, P = A)."""
     authors = features == "authors"
     diag = diagonal(pitch, features)
     goals = goal_centres(pitch)
@@ -164,5 +165,5 @@ def observe(layout: ArenaLayout, k: Kinematics, pitch: jax.Array, kickable_ever:
         ], axis=-1)  # [A-1, 6]
         return jnp.concatenate([own, other.reshape(-1)])
 
-    obs = jnp.stack([one(i) for i in range(num)])
+    obs = jnp.stack([one(i) for i in (range(num) if players is None else players)])
     return jnp.clip(obs, -1.0, 1.0)

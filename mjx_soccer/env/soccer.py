@@ -238,7 +238,8 @@ class SoccerEnv:
             return jnp.zeros((0, self.observation_size)), jnp.zeros((0,), bool)
         d, _ = reward_lib.distances(self.layout, k, pitch, f)
         ever, seen = self._kickable(d, kickable_before, f)
-        return obs_lib.observe(self.layout, k, pitch, seen, f)[self.cfg.home:], ever
+        away = range(self.cfg.home, self.num_players)
+        return obs_lib.observe(self.layout, k, pitch, seen, f, players=away), ever
 
     # Step.
     def _check_actions(self, actions: jax.Array) -> None:
