@@ -342,7 +342,9 @@ $TR stage=1v1 opponent=shipped:1v0 updates_per_iter=64 compute_dtype=bfloat16 ph
 
 fast2v2() {  # issue 4: target2v2 (71.0 % at 8M and 10M, 34,198 env steps/s, 2026-12-22, H100) with
   # fast64's levers (1.72x in 1v1's chunk, same H100). Predicted: about 1.6x target2v2's rate (near
-  # 55,000), so 18M steps in target2v2's 8.9 minutes; whether 2v2 passes 71 % with the steps is the question
+  # 55,000), so 18M steps in target2v2's 8.9 minutes; whether 2v2 passes 71 % with the steps is the question.
+# Measured (2026-12-23, H100, STEPS_2V2=14000000): 57,063 env steps/s, but 60.6 % at 14M, 8-14 points
+# under target2v2 at every evaluation
 # SEEDS_2V2=2 STEPS_2V2=12000000: two seeds in one program instead (its training return was flat from
 # 7.5M: is 71 % the seed's?), 12M each, and the selection over both (about 60 teams, 4 minutes)
 local s2=${STEPS_2V2:-18000000} seeds=${SEEDS_2V2:-1}
@@ -356,6 +358,7 @@ seeds64() {  # issue 3: fast64's chunk with 2 and 4 seeds (1 seed: 87,906 env st
   # 4 seeds at 16 x 32,768: 133,514). Predicted from seeds1v1 (float32, 2026-12-21, H200: 57k, 67k, 74k
   # for 1, 2, 4 seeds): about 1.2x and 1.3x one seed, so 4 seeds past 100k in the shape that learns
 local P="python3 benchmarks/train_profile.py --stage 1v1 --num-envs 4096 --batch-size 8192 --updates 64 --iters 5 --json $J/speed1v1.jsonl"
+# Measured (2026-12-23, H100): 110,695 (2 seeds) and 121,599 (4 seeds)
 step "train_profile 1v1 4,096 x (8,192 x 64) chunks, bf16 and 1/120 s, 2 and 4 seeds"
 { $P --num-seeds 2 --parts chunk --set compute_dtype=bfloat16 --set physics_timestep=1/120
   $P --num-seeds 4 --parts chunk --set compute_dtype=bfloat16 --set physics_timestep=1/120
