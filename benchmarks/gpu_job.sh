@@ -112,8 +112,12 @@
 #               8.9 minutes, flat from 8M) with fast64's levers (bf16 updates, 1/120 s physics; evaluated
 #               in the 0.005 s arena), 18M steps in about target2v2's 8.9 minutes, then its selection (45 snapshot
 #               teams: about 3 minutes). About 13 minutes.
+#               Run 2026-12-23 (H100, 14M steps): 60.6 %, under target2v2 at every evaluation.
 #   seeds64     issue 3: fast64's chunk (both levers, 8,192 x 64: 87,906 env steps/s on an H100) with 2
-#               and 4 seeds in one program. About 3 minutes.
+#               and 4 seeds in one program. About 3 minutes. Run 2026-12-23 (H100): 110,695 and 121,599.
+#   reuse2v2    issue 4's 2v2 target: target2v2 (float32, 0.005 s) at twice its sample reuse (64
+#               updates of 8,192 per iteration: 128 samples per env step a learner, as the 1v1
+#               runs; the paper's is 256), 10M steps, then its selection. About 13 minutes.
 #   batch1v1    issue 3's 1v1 throughput target (>= 100k env steps/s): the 1v1 training chunk at
 #               4,096 matches and the same reuse (128 samples per env step) in fewer, larger
 #               updates: 64 x 8,192 (the runs' setting, 47,000 env steps/s), 32 x 16,384, 16 x
@@ -352,6 +356,18 @@ step "2v2 with HCT, bf16 and 1/120 s against shipped:1v1 (4,096 matches, 32 x 8,
 $TR stage=2v2 opponent=shipped:1v1 control_timestep=0.1 updates_per_iter=32 compute_dtype=bfloat16 num_seeds=$seeds \
   physics_timestep=1/120 eval_physics_timestep=0.005 total_steps=$s2 run_dir=/tmp/cur/fast2v2 2>&1 | quiet >> "$J/curriculum.log"
 [ "${SELECT:-1}" = 1 ] && select_run fast2v2
+}
+
+reuse2v2() {  # issue 4: target2v2 (71.0 % at 8M and 10M, flat from 8M; reuse 64, 34,198 env steps/s,
+  # 2026-12-22, H100) with 64 updates of 8,192 per 4,096 env steps instead of 32. fast2v2 (more
+  # steps at less precision) learnt less; this tries more learning per step. Predicted: the 2v2
+  # chunk is mostly collection (four players' physics), so about 0.85x its env steps/s (10M in
+  # about 10 minutes); whether success passes 71 % is the question. UPDATES_2V2, STEPS_2V2 vary it
+local s2=${STEPS_2V2:-10000000} u=${UPDATES_2V2:-64}
+step "2v2 with HCT 0.1 s against shipped:1v1 (4,096 matches, $u x 8,192, $s2 steps), then its selection"
+$TR stage=2v2 opponent=shipped:1v1 control_timestep=0.1 updates_per_iter=$u total_steps=$s2 \
+  run_dir=/tmp/cur/reuse2v2 2>&1 | quiet >> "$J/curriculum.log"
+[ "${SELECT:-1}" = 1 ] && select_run reuse2v2
 }
 
 seeds64() {  # issue 3: fast64's chunk with 2 and 4 seeds (1 seed: 87,906 env steps/s, 2026-12-22, H100;
@@ -649,6 +665,7 @@ case "$PLAN" in
   fast64) fast64 ;;
   fast2v2) fast2v2 ;;
   seeds64) seeds64 ;;
+  reuse2v2) reuse2v2 ;;
   bf16train) bf16train ;;
   v1pair) v1pair ;;
   authors1v1) authors1v1 ;;
