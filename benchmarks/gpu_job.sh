@@ -236,12 +236,12 @@ ablate 2v2 shipped:1v1 control_timestep=0.05 "$S2V2"
 ablate 1v1 shipped:1v0 reward=sparse "$S1V1"
 }
 
-target2v2() {
-local s2=${STEPS_2V2:-10000000}
-step "2v2 with HCT 0.1 s against shipped:1v1 (4,096 matches, 32 x 8,192, $s2 steps), then its selection"
-$TR stage=2v2 opponent=shipped:1v1 control_timestep=0.1 updates_per_iter=32 total_steps=$s2 \
-  run_dir=/tmp/cur/2v2 ${FAST:-} 2>&1 | quiet >> "$J/curriculum.log"
-[ "${SELECT:-1}" = 1 ] && select_run 2v2
+target2v2() {  # [$1: the run's name under /tmp/cur, 2v2 by default]; STEPS_2V2, UPDATES_2V2 (32) vary it
+local s2=${STEPS_2V2:-10000000} u=${UPDATES_2V2:-32} name=${1:-2v2}
+step "2v2 with HCT 0.1 s against shipped:1v1 (4,096 matches, $u x 8,192, $s2 steps), then its selection"
+$TR stage=2v2 opponent=shipped:1v1 control_timestep=0.1 updates_per_iter=$u total_steps=$s2 \
+  run_dir=/tmp/cur/$name ${FAST:-} 2>&1 | quiet >> "$J/curriculum.log"
+[ "${SELECT:-1}" = 1 ] && select_run $name
 }
 
 speed1v1() {  # issue 3's 1v1 target after 2026-12-21 (H200: 57k env steps/s at 64 x 8,192, 68k at
@@ -363,11 +363,7 @@ reuse2v2() {  # issue 4: target2v2 (71.0 % at 8M and 10M, flat from 8M; reuse 64
   # steps at less precision) learnt less; this tries more learning per step. Predicted: the 2v2
   # chunk is mostly collection (four players' physics), so about 0.85x its env steps/s (10M in
   # about 10 minutes); whether success passes 71 % is the question. UPDATES_2V2, STEPS_2V2 vary it
-local s2=${STEPS_2V2:-10000000} u=${UPDATES_2V2:-64}
-step "2v2 with HCT 0.1 s against shipped:1v1 (4,096 matches, $u x 8,192, $s2 steps), then its selection"
-$TR stage=2v2 opponent=shipped:1v1 control_timestep=0.1 updates_per_iter=$u total_steps=$s2 \
-  run_dir=/tmp/cur/reuse2v2 2>&1 | quiet >> "$J/curriculum.log"
-[ "${SELECT:-1}" = 1 ] && select_run reuse2v2
+UPDATES_2V2=${UPDATES_2V2:-64} target2v2 reuse2v2
 }
 
 seeds64() {  # issue 3: fast64's chunk with 2 and 4 seeds (1 seed: 87,906 env steps/s, 2026-12-22, H100;
