@@ -139,7 +139,7 @@ class TrainConfig:
     name; the same physics to float noise; runs before 2026-12-17 resume only with block_mass=false)."""
     features: str = EnvConfig.features
     """What the observation and the dense reward measure (EnvConfig's option): 'authors' (the
-    default), as the authors' wrapper, or 'v1', as the shipped agents were trained (the default
+    default), as the authors' wrapper, or 'v1', as the shipped agents before 2026-12-23 were trained (the default
     until 2026-12-22: a v1 run resumes only with features=v1, also one from before the option,
     whose config.json lacks it and reads as v1: PREDATED). A frozen opponent trained with the
     other one acts on its own observation (EnvConfig.away_features, from its policy file)."""

@@ -384,7 +384,7 @@ VARIANTS = {
     "physics 0.00625 s, Newton 2": dict(physics_timestep=0.00625, solver="newton", solver_iterations=2),
     # 6 substeps with the default CG: passes, where 0.00625 s and 0.01 s fail.
     "physics 1/120 s": dict(physics_timestep=1 / 120),
-    # The line search before 2026-12-15 (4 steps), which trained the shipped agents.
+    # The line search before 2026-12-15 (4 steps), which trained the shipped agents before 2026-12-23.
     "line search 4": dict(ls_iterations=4),
 }
 

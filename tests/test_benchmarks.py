@@ -205,14 +205,14 @@ def test_payoff_sps_names_a_pool_file_that_is_not_a_policy(tmp_path, capsys):
 
 
 def test_payoff_sps_plays_a_pool_on_its_own_observation(tmp_path, capsys):
-    """The pool's agents play on the features they were trained with (the shipped 1v1 agent: v1,
-    not the default); a pool of agents of both observations is refused in one line."""
+    """The pool's agents play on the features they were trained with (here: a copy of the shipped
+    1v1 agent marked v1, not the default); a pool of agents of both observations is refused in one line."""
     from types import SimpleNamespace
 
     from mjx_soccer.agents import policy
 
     params, net, meta, names = policy.load_spec("shipped:1v1")
-    policy.save_agents(str(tmp_path / "a.msgpack"), params, net, names, meta)
+    policy.save_agents(str(tmp_path / "a.msgpack"), params, net, names, {**meta, "features": "v1"})
     assert payoff_sps.population(SimpleNamespace(pool=str(tmp_path), agents=2))[3] == "v1" != EnvConfig.features
     policy.save_agents(str(tmp_path / "b.msgpack"), params, net, names, {**meta, "features": "authors"})
     assert payoff_sps.main(["--pool", str(tmp_path), "--agents", "2"]) == 2

@@ -87,25 +87,25 @@ def test_curriculum_features_reach_every_stage_and_its_selection(tmp_path):
 
 
 @pytest.mark.slow
-def test_an_authors_run_trains_resumes_and_selects_against_the_shipped_v1_agent(tmp_path):
-    """stage=1v1 features=authors against its default opponent, the shipped 1v0 agent (trained
-    with v1): the run trains, records the opponent's observation (policy files, layout.json),
+def test_a_v1_run_trains_resumes_and_selects_against_the_shipped_authors_agent(tmp_path):
+    """stage=1v1 features=v1 against its default opponent, the shipped 1v0 agent (trained
+    with authors): the run trains, records the opponent's observation (policy files, layout.json),
     resumes (here: finds itself finished) and its selection plays the opponent on that
     observation."""
     from mjx_soccer import train
 
-    run_dir = str(tmp_path / "authors1v1")
-    args = ["stage=1v1", "preset=smoke", "features=authors", f"run_dir={run_dir}"]
+    run_dir = str(tmp_path / "v1_1v1")
+    args = ["stage=1v1", "preset=smoke", "features=v1", f"run_dir={run_dir}"]
     assert train.main(args) == 0
     final = load_agents(os.path.join(run_dir, "final_policy.msgpack"))[2]
-    assert (final["features"], final["opponent"], final["opponent_features"]) == ("authors", "shipped:1v0", "v1")
+    assert (final["features"], final["opponent"], final["opponent_features"]) == ("v1", "shipped:1v0", "authors")
     with open(os.path.join(run_dir, "layout.json")) as f:
-        assert json.load(f)["away_features"] == "v1"
+        assert json.load(f)["away_features"] == "authors"
     assert train.main(args) == 0  # the same run again: resumed, nothing refused
     assert select.main([run_dir, "task_episodes=4", "payoff_episodes=2", "slots=8"]) == 0
     with open(os.path.join(run_dir, "selection.json")) as f:
-        assert json.load(f)["opponent_features"] == "v1"
-    assert load_agents(os.path.join(run_dir, "selected.msgpack"))[2]["features"] == "authors"
+        assert json.load(f)["opponent_features"] == "authors"
+    assert load_agents(os.path.join(run_dir, "selected.msgpack"))[2]["features"] == "v1"
 
 
 @pytest.mark.slow
@@ -251,13 +251,14 @@ def test_bad_input_exits_2_with_one_line(main, args, needle, capsys):
     assert needle in err and "\n" not in err and "Traceback" not in err
 
 
-def _authors_copy(spec, path):
-    """A copy of spec's agents whose policy file says they were trained with features=authors."""
+def _v1_copy(spec, path):
+    """A copy of spec's agents whose policy file says they were trained with features=v1 (the
+    package's first observation; the shipped agents use the authors')."""
     from mjx_soccer.agents import policy
 
     params, net, meta, names = policy.load_spec(spec)
-    policy.save_agents(path, params, net, names, {**meta, "features": "authors"})
-    assert policy.spec_features(path) == "authors" and policy.spec_features(spec) == "v1"
+    policy.save_agents(path, params, net, names, {**meta, "features": "v1"})
+    assert policy.spec_features(path) == "v1" and policy.spec_features(spec) == "authors"
     return path
 
 
@@ -294,7 +295,7 @@ def test_evaluate_names_every_competitor_once():
 
 
 def test_evaluate_refuses_a_2v2_team_of_two_observations(tmp_path, capsys):
-    other = _authors_copy("shipped:1v1", str(tmp_path / "authors.msgpack"))
+    other = _v1_copy("shipped:1v1", str(tmp_path / "v1.msgpack"))
     assert evaluate.main(["shipped:1v1", other, "format=2v2", "teams=all", f"out={tmp_path / 'e'}"]) == 2
     err = capsys.readouterr().err.strip()
     assert err.startswith("error: team ") and ("is not allowed: teams=all pairs agents of both observations "
@@ -304,19 +305,20 @@ def test_evaluate_refuses_a_2v2_team_of_two_observations(tmp_path, capsys):
 
 @pytest.mark.slow
 def test_evaluate_plays_agents_of_both_observations_each_on_its_own(tmp_path):
-    """A v1 agent, its copy marked features=authors and the v1 agent again: pairs of two
-    observations play with the v1 team at home and the other acting on away_obs (the pair (1, 2)
-    as (2, 1)), the v1 pair in the plain arena; two arenas in all."""
-    other = _authors_copy("shipped:1v0", str(tmp_path / "authors.msgpack"))
+    """An authors agent, its copy marked features=v1 and the authors agent again: pairs of two
+    observations play with the first source's (authors) team at home and the other acting on
+    away_obs (the pair (1, 2) as (2, 1)), the authors pair in the plain arena; two arenas in all."""
+    other = _v1_copy("shipped:1v0", str(tmp_path / "v1.msgpack"))
     out = tmp_path / "eval"
     assert evaluate.main(["shipped:1v0", other, "shipped:1v0@0", "episodes=2", "slots=8", f"out={out}"]) == 0
     rep = json.loads((out / "payoff.json").read_text())
-    assert rep["features"] == ["v1", "authors", "v1"]
+    assert rep["features"] == ["authors", "v1", "authors"]
     assert rep["pairings"]["pairs"] == [[0, 1], [0, 2], [2, 1]]
-    assert rep["arenas"] == [{"features": "v1", "away_features": "authors"}, {"features": "v1", "away_features": None}]
+    assert rep["arenas"] == [{"features": "authors", "away_features": "v1"},
+                             {"features": "authors", "away_features": None}]
     a = np.array(rep["payoff"])
     assert a.shape == (3, 3) and np.allclose(a, -a.T) and all(n == 2 for n in rep["pairings"]["episodes"])
-    assert (out / "agents.csv").read_text().splitlines()[2].split(",")[:2] == [rep["competitors"][1], "authors"]
+    assert (out / "agents.csv").read_text().splitlines()[2].split(",")[:2] == [rep["competitors"][1], "v1"]
 
 
 def test_shipped_agents_are_the_default_opponents():
@@ -333,7 +335,7 @@ def test_shipped_agents_are_the_default_opponents():
         params, net, names, features = load_opponents(cfg)
         assert jax.tree.leaves(params)[0].shape[0] == away and len(names) == away
         assert names[0] == manifest[prev]["selected"].split("+")[0]
-        assert net.n_opponents == away - 1 and net.n_teammates == 0 and features == "v1"
+        assert net.n_opponents == away - 1 and net.n_teammates == 0 and features == "authors"
 
 
 @pytest.mark.slow
@@ -344,7 +346,7 @@ def test_shipped_agents_evaluate_without_training(tmp_path):
     rep = json.loads((out / "payoff.json").read_text())
     assert np.array(rep["payoff"]).shape == (2, 2) and rep["competitors"][0].startswith("shipped:1v1")
     arena = rep["arena"]
-    assert (arena["physics_timestep"], arena["control_timestep"], arena["features"]) == (pytest.approx(1 / 120), 0.05, "v1")
+    assert (arena["physics_timestep"], arena["control_timestep"], arena["features"]) == (pytest.approx(1 / 120), 0.05, "authors")
 
 
 @pytest.mark.slow

@@ -167,11 +167,11 @@ def test_a_refused_run_writes_nothing(tmp_path, capsys):
 
 def test_a_run_resumes_only_against_an_opponent_of_the_same_observation(tmp_path, capsys):
     """layout.json records whether the opponent acts on an observation of its own (the
-    checkpoint holds it then): a features=authors 1v1 run against the shipped v1 agent does not
+    checkpoint holds it then): a features=v1 1v1 run against the shipped authors agent does not
     resume against an opponent of its own features (here: a layout that says so, as a run from
     before the record has), and a layout of another value is refused, naming the file."""
     run_dir = tmp_path / "run"
-    args = ["stage=1v1", "preset=smoke", "features=authors", "opponent=shipped:1v0", f"run_dir={run_dir}"]
+    args = ["stage=1v1", "preset=smoke", "features=v1", "opponent=shipped:1v0", f"run_dir={run_dir}"]
     run_dir.mkdir()
     checkpoint.write_json(str(run_dir / "config.json"), to_dict(parse_overrides(args)))
     layout = {"devices": jax.device_count()}  # the test session's CPU devices
@@ -179,7 +179,7 @@ def test_a_run_resumes_only_against_an_opponent_of_the_same_observation(tmp_path
     assert train.main(args) == 2
     err = capsys.readouterr().err.strip()
     assert err == (f"error: opponent='shipped:1v0' is not allowed to resume run_dir={str(run_dir)!r}: its agents "
-                   "act on features='v1', the run's opponent acted on features='authors'; resume against that opponent")
+                   "act on features='authors', the run's opponent acted on features='v1'; resume against that opponent")
     assert json.loads((run_dir / "layout.json").read_text()) == layout  # kept
     assert not (run_dir / "checkpoints").exists()
 
@@ -205,8 +205,8 @@ def test_arena_options_reach_the_env():
 
 
 def test_a_frozen_opponent_of_other_features_acts_on_its_own_observation():
-    """stage=1v1 features=authors against the shipped 1v0 agent (trained with v1): the run's env
-    and its evaluations keep the authors' observation for the learner and the buffers and give
+    """stage=1v1 features=v1 against the shipped 1v0 agent (trained with authors): the run's env
+    and its evaluations keep the v1 observation for the learner and the buffers and give
     the opponent its own (EnvConfig.away_features, from the policy file); the loop's opponent
     actions are the frozen actor's on away_obs, not on the learner's observation."""
     from jax.sharding import PartitionSpec as P
@@ -216,13 +216,13 @@ def test_a_frozen_opponent_of_other_features_acts_on_its_own_observation():
     from mjx_soccer.train import load_opponents
     from mjx_soccer.training.loop import AXIS, Trainer, _spec
 
-    cfg = parse_overrides(["stage=1v1", "preset=smoke", "features=authors"])
+    cfg = parse_overrides(["stage=1v1", "preset=smoke", "features=v1"])
     opponents, net, _, features = load_opponents(cfg)
-    assert features == "v1" and load_opponents(parse_overrides(["stage=1v0"])).features is None
+    assert features == "authors" and load_opponents(parse_overrides(["stage=1v0"])).features is None
     trainer = Trainer(cfg, net, opponent_features=features)
-    assert trainer.env.cfg.features == trainer.matches.env.cfg.features == "authors"
-    assert trainer.env.cfg.away_features == trainer.matches.env.cfg.away_features == "v1"
-    assert Trainer(parse_overrides(["stage=1v1", "preset=smoke", "features=v1"]), net).env.cfg.other_away_features is None
+    assert trainer.env.cfg.features == trainer.matches.env.cfg.features == "v1"
+    assert trainer.env.cfg.away_features == trainer.matches.env.cfg.away_features == "authors"
+    assert Trainer(parse_overrides(["stage=1v1", "preset=smoke"]), net).env.cfg.other_away_features is None
 
     def act(r):
         keys = jax.vmap(lambda k: jax.random.split(k, 3)[1])(r.key)

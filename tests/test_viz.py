@@ -181,7 +181,7 @@ def test_render_bad_sources_exit_2_naming_the_side(args, needle, capsys):
 
 
 def test_render_gives_each_team_the_observation_it_was_trained_with(tmp_path, monkeypatch):
-    """A home team trained with v1 against an away team trained with the authors' features: the
+    """A home team trained with the authors' features against an away team trained with v1: the
     match keeps each team's (EnvConfig.features and away_features), each file read once;
     self-play and 1v0 have one observation."""
     import jax
@@ -192,22 +192,22 @@ def test_render_gives_each_team_the_observation_it_was_trained_with(tmp_path, mo
     params, net, meta, names = policy.load_spec("shipped:1v0")
     reads, load_agents = [], policy.load_agents
     monkeypatch.setattr(policy, "load_agents", lambda path: reads.append(path) or load_agents(path))
-    other = str(tmp_path / "authors.msgpack")
-    policy.save_agents(other, params, net, names, {**meta, "features": "authors"})
+    other = str(tmp_path / "v1.msgpack")
+    policy.save_agents(other, params, net, names, {**meta, "features": "v1"})
     fmt = lambda f: render.RenderConfig(format=f)  # noqa: E731
     mixed, (home, _, home_names, home_features), (away, away_net, away_names, away_features) = \
         render.match("shipped:1v0", other, fmt("1v1"))
     assert reads == [policy.resolve("shipped:1v0"), other]
-    assert (mixed.features, mixed.away_features, mixed.other_away_features) == ("v1", "authors", "authors")
+    assert (mixed.features, mixed.away_features, mixed.other_away_features) == ("authors", "v1", "v1")
     assert (home_names, away_names, away_net.n_opponents) == (names, names, 0)
-    assert (home_features, away_features) == ("v1", "authors")
+    assert (home_features, away_features) == ("authors", "v1")
     for x, y in zip(jax.tree.leaves(away), jax.tree.leaves(params)):
         np.testing.assert_array_equal(np.asarray(x), np.asarray(y))
     selfplay, home, away = render.match(other, None, fmt("1v1"))
-    assert (selfplay.features, selfplay.other_away_features) == ("authors", None) and away is home
+    assert (selfplay.features, selfplay.other_away_features) == ("v1", None) and away is home
     assert reads[2:] == [other]
     alone, _, away = render.match(other, None, fmt("1v0"))
-    assert (alone.features, alone.away_features, away.params, away.names) == ("authors", None, None, [])
+    assert (alone.features, alone.away_features, away.params, away.names) == ("v1", None, None, [])
 
 
 def _one_error_line(capsys) -> str:

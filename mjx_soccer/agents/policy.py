@@ -155,7 +155,7 @@ def load_spec(spec: str):
 
 def features_of(meta: dict) -> str:
     """EnvConfig.features of the observation a policy file's agents were trained on ('v1' for the
-    files written before the option, the shipped agents among them)."""
+    files written before the option, among them the agents shipped before 2026-12-23)."""
     return meta.get("features", "v1")
 
 

@@ -77,7 +77,7 @@ class EnvConfig:
     for every match, so each costs its trial points whatever the match needs; 2 passes the parity
     tests with 4's values to about 1 % and made the solver 1.45x and the 1v1/2v2 step 1.18-1.37x
     faster on a 2-core CPU (benchmarks/RESULTS.md, fifteenth session). 4: the arena before
-    2026-12-15, which trained the shipped agents."""
+    2026-12-15, which trained the shipped agents before 2026-12-23."""
     unroll_solver: bool = False
     """Run the solver's iterations as straight-line code instead of MJX's while loop, whose
     predicate a GPU evaluates on the host every iteration (mjx_soccer/env/physics.py). The same
@@ -116,7 +116,7 @@ class EnvConfig:
     negated as the authors' code writes them (their angles half a turn from v1's); the kickable flag
     of the previous step (the wrapper observes before it rewards), none counted at kick-off. 'v1':
     the package's first observation (the default until 2026-12-22), which trained the shipped
-    agents: distances over the pitch's diagonal (50-60 m, so lambda = 0.03 is 1.5-1.8 m, beyond the
+    agents before 2026-12-23: distances over the pitch's diagonal (50-60 m, so lambda = 0.03 is 1.5-1.8 m, beyond the
     1.25 m at which a walker can touch the ball), the ball's velocity relative to the player's
     rotating frame projected on the ball -> goal direction, vectors from the player, the flag
     including this step and the kick-off. Both reward with the paper's Eq. 2 and its kickable test d
@@ -125,7 +125,7 @@ class EnvConfig:
     away_features: str | None = None
     """The features of the away team's own observation, `EnvState.away_obs`, for away policies
     trained with other features than `features` (a frozen opponent of the other observation, such
-    as the shipped v1 agents in a features='authors' run): they act on away_obs, while `obs`, the
+    as the shipped authors agents in a features='v1' run): they act on away_obs, while `obs`, the
     rewards and every replay buffer keep `features`. None (or `features` itself): away_obs is empty
     and every policy reads obs (`EnvState.away_view`)."""
     kickable_distance: float = 0.03
