@@ -195,11 +195,13 @@ step "curriculum $1 skipped: its selection is $2"
 repro() {  # issues 4 and 6: the curriculum with three-step targets (the default since the seventh session)
 # STEPS_1V0, STEPS_1V1, STEPS_2V2 (environment variables, for a session with less device time): 3M, 9M,
 # 10M; SEEDS_1V0: 1v0 seeds in one program (2: one seed at 3M gave 65.8 %, 99.6 % and 99.8 % in
-# three runs, and the selection takes the best snapshot of every seed); OPPONENT_1V0, OPPONENT_1V1: a
+# three runs, and the selection takes the best snapshot of every seed); SEEDS_1V1, SEEDS_2V2: the same
+# for the later stages (1: 2026-12-23's 21.6-minute curriculum; issue 6 asks for several seeds, and two
+# 1v1 seeds in one program ran 1.26x one seed's env steps/s in all, bf16 + 1/120 s, H100); OPPONENT_1V0, OPPONENT_1V1: a
 # selection an earlier session brought back (a file in the tree), which skips that stage, so that
 # the curriculum can run over several sessions' device time
 STEPS_1V0=${STEPS_1V0:-3000000} STEPS_1V1=${STEPS_1V1:-9000000} STEPS_2V2=${STEPS_2V2:-10000000}
-SEEDS_1V0=${SEEDS_1V0:-2}
+SEEDS_1V0=${SEEDS_1V0:-2} SEEDS_1V1=${SEEDS_1V1:-1} SEEDS_2V2=${SEEDS_2V2:-1}
 CUR="python3 -m mjx_soccer.curriculum root=/tmp/cur eval_every=1000000 $SEL ${FAST:-}"
 S1V1="num_envs=4096 batch_size=8192 updates_per_iter=64 total_steps=$STEPS_1V1 snapshot_every=80000"  # also the ablation's
 if ! given 1v0 "${OPPONENT_1V0:-}"; then
@@ -207,12 +209,12 @@ if ! given 1v0 "${OPPONENT_1V0:-}"; then
   $CUR stages=1v0 num_seeds=$SEEDS_1V0 total_steps=$STEPS_1V0 snapshot_every=40000 2>&1 | quiet >> "$J/curriculum.log"
 fi
 if ! given 1v1 "${OPPONENT_1V1:-}"; then
-  step "curriculum 1v1 (4,096 matches, 64 x 8,192, $STEPS_1V1 steps, n_step=3)"
-  $CUR stages=1v1 $S1V1 2>&1 | quiet >> "$J/curriculum.log"
+  step "curriculum 1v1 (4,096 matches, 64 x 8,192, $SEEDS_1V1 seeds, $STEPS_1V1 steps, n_step=3)"
+  $CUR stages=1v1 $S1V1 num_seeds=$SEEDS_1V1 2>&1 | quiet >> "$J/curriculum.log"
 fi
-step "curriculum 2v2 (HCT 0.1 s, 4,096 matches, 32 x 8,192, $STEPS_2V2 steps, n_step=3)"
+step "curriculum 2v2 (HCT 0.1 s, 4,096 matches, 32 x 8,192, $SEEDS_2V2 seeds, $STEPS_2V2 steps, n_step=3)"
 $CUR stages=2v2 snapshot_every=80000 control_timestep=0.1 num_envs=4096 batch_size=8192 updates_per_iter=32 \
-  total_steps=$STEPS_2V2 2>&1 | quiet >> "$J/curriculum.log"
+  num_seeds=$SEEDS_2V2 total_steps=$STEPS_2V2 2>&1 | quiet >> "$J/curriculum.log"
 unroll
 step "ablation: 1v1 without ES against the same selected 1v0 agent (otherwise as the curriculum's 1v1)"
 python3 -m mjx_soccer.train stage=1v1 opponent=/tmp/cur/1v0 es=false $S1V1 ${FAST:-} eval_every=1000000 run_dir=/tmp/cur/1v1_noes \
