@@ -1,4 +1,4 @@
-"""python -m mjx_soccer.evaluate SOURCE [SOURCE ...] [format=1v1] [episodes=1000] [out=DIR] [key=value ...]
+"""python -m mjx_soccer.evaluate SOURCE [SOURCE ...] [format=1v1] [episodes=1000] [opponent=SPEC] [out=DIR] [key=value ...]
 
 Plays every pair of competitors drawn from the given agents in one compiled call per batch of
 pairings, and writes to `out`:
@@ -18,6 +18,15 @@ team of all agents, a player paired with itself included. Agents trained with ei
 (`features`: v1 or authors) may meet: each team acts on its own (a match of two is played with
 the first source's features at home and the other team's as EnvConfig.away_features); a 2v2
 team's two agents must share one.
+
+With opponent=SPEC (a run directory, policy file, shipped:STAGE or FILE@I, as train's), no payoff:
+every competitor plays `episodes` matches at home against that frozen opponent, a stage's task
+(1v1 against a 1v0 or 1v1 agent; 2v2 against a 1v1 agent in both positions or a team of two),
+which may have another architecture and acts on its own observation, and `out` gets
+
+    task.json     the opponent, each competitor's results (success rate, goals, episode length and
+                  the behaviour metrics, home and away) and the arenas played
+    task.csv      per competitor: its features and its team's results, then the opponent's
 """
 
 from __future__ import annotations
@@ -54,6 +63,9 @@ class EvaluateConfig:
     (benchmarks/RESULTS.md, 2026-12-21)."""
     time_limit: float | None = None
     """Seconds per match (None: 30 s in 1v1, 45 s in 2v2)."""
+    opponent: str = ""
+    """A frozen opponent for every competitor instead of a payoff between them (see above; '' for
+    the payoff)."""
 
     def __post_init__(self):
         if self.format not in ("1v1", "2v2"):
@@ -195,6 +207,62 @@ def competitor_metrics(teams, pairings: dict) -> list[dict]:
     return [{k: v / counts[c] for k, v in sums[c].items()} if counts[c] else {} for c in range(len(teams))]
 
 
+def task(sources: list[str], cfg: EvaluateConfig, log=print) -> dict:
+    """Every competitor against cfg.opponent (evaluate's opponent= mode): task.json and task.csv."""
+    import jax
+    import jax.numpy as jnp
+    import numpy as np
+
+    from mjx_soccer.agents.policy import load_playing_team, view_indices
+    from mjx_soccer.checkpoint import write_atomic, write_json
+    from mjx_soccer.env.soccer import TEAMS
+    from mjx_soccer.evaluation.match import Matches
+
+    t0 = time.time()
+    params, net, names, teams, team_names, features = population(sources, cfg)
+    size = int(cfg.format[0])
+    try:
+        view_indices(net, 0, size, size - 1)  # a home player's opponents and teammates
+    except ValueError as e:
+        raise ConfigError(str(e)) from None
+    try:
+        opponent = load_playing_team(cfg.opponent, size, size)
+    except (OSError, ValueError, KeyError) as e:
+        raise ConfigError(f"opponent={str(e).splitlines()[0]}") from None
+    log(f"[evaluate] {len(team_names)} competitor{'s' * (len(team_names) > 1)} in {cfg.format}, {cfg.episodes} "
+        f"matches each against {cfg.opponent} ({', '.join(opponent.names)}; features={opponent.features})")
+    key, results, arenas = jax.random.PRNGKey(cfg.seed), [None] * len(teams), []
+    for f in sorted(set(features)):  # one arena per competitors' observation, the opponent on its own
+        group = [c for c in range(len(teams)) if features[c] == f]
+        matches = Matches(cfg.env_config(f, opponent.features), net, opponent.net, slots=cfg.slots)
+        arenas.append({"features": f, "away_features": matches.env.cfg.other_away_features})
+        home = jax.tree.map(lambda x: x[jnp.asarray([teams[c] for c in group])], params)  # [P, size, ...]
+        away = jax.tree.map(lambda x: jnp.broadcast_to(x, (len(group),) + x.shape), opponent.params)
+        r = jax.device_get(matches(home, away, key, cfg.episodes))
+        for k, c in enumerate(group):
+            results[c] = {name: float(np.asarray(v)[k]) for name, v in r.items()}
+    rows = [{"name": team_names[c], "features": features[c], **results[c]} for c in range(len(teams))]
+    report = {"format": cfg.format, "config": dataclasses.asdict(cfg), "sources": sources, "agents": names,
+              "competitors": team_names, "features": features,
+              "opponent": {"spec": cfg.opponent, "names": list(opponent.names), "features": opponent.features},
+              "arenas": arenas, "results": rows, "wall_s": round(time.time() - t0, 2)}
+    os.makedirs(cfg.out, exist_ok=True)
+    write_json(os.path.join(cfg.out, "task.json"), report)
+    first = ["name", "features", "episodes", f"success/{TEAMS[0]}", f"success/{TEAMS[1]}", "goal_diff",
+             "episode_length"]
+    fields = first + sorted((k for k in rows[0] if k not in first), key=lambda k: (not k.endswith(TEAMS[0]), k))
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fields, extrasaction="ignore")
+    w.writeheader()
+    w.writerows(rows)
+    write_atomic(os.path.join(cfg.out, "task.csv"), buf.getvalue().encode())
+    for row in rows:
+        log(f"[evaluate] {row['name']}: success {row[f'success/{TEAMS[0]}']:.3f} (the opponent "
+            f"{row[f'success/{TEAMS[1]}']:.3f}), goal difference {row['goal_diff']:+.3f} a match")
+    log(f"[evaluate] {report['wall_s']:.1f} s -> {cfg.out}/task.json, task.csv")
+    return report
+
+
 def evaluate(sources: list[str], cfg: EvaluateConfig, log=print) -> dict:
     import jax
 
@@ -261,7 +329,8 @@ def main(argv: list[str] | None = None) -> int:
         sources, tokens = split(args)
         if not sources:
             raise ConfigError("no SOURCE given: name run directories or policy files to evaluate")
-        evaluate(sources, options(EvaluateConfig, tokens))
+        cfg = options(EvaluateConfig, tokens)
+        (task if cfg.opponent else evaluate)(sources, cfg)
     return command(__doc__, body, argv)
 
 

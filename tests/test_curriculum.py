@@ -1,6 +1,8 @@
 """The curriculum end to end at smoke size, frozen opponents, selection, matches and the CLIs."""
 
+import csv
 import dataclasses
+import io
 import json
 import os
 
@@ -10,7 +12,7 @@ import numpy as np
 import pytest
 
 from mjx_soccer import curriculum, evaluate, select
-from mjx_soccer.agents.policy import load_agents, load_team, team_actions, view_indices
+from mjx_soccer.agents.policy import load_agents, load_spec, load_team, team_actions, view_indices
 from mjx_soccer.config import parse_overrides
 from mjx_soccer.evaluation import selection
 from mjx_soccer.evaluation.selection import SelectionConfig
@@ -244,6 +246,8 @@ def test_evaluate_writes_payoffs_ratings_and_metrics(curriculum_run, tmp_path):
     (evaluate.main, ["/no/such/file.msgpack", "physics_timestep=0.003"],
      "control_timestep=0.05 is not allowed: a whole multiple of physics_timestep=0.003"),
     (select.main, ["/no/such/run", "seed=-1"], "seed=-1 is not allowed: an integer in [0, 2**31)"),
+    (evaluate.main, ["shipped:1v1", "opponent=/no/such/run"], "opponent='/no/such/run' does not exist: a run"),
+    (evaluate.main, ["shipped:1v1", "opponent=shipped:2v2"], "opponent='shipped:2v2' holds 2 agents"),
 ])
 def test_bad_input_exits_2_with_one_line(main, args, needle, capsys):
     assert main(args) == 2
@@ -349,11 +353,51 @@ def test_shipped_agents_evaluate_without_training(tmp_path):
     assert (arena["physics_timestep"], arena["control_timestep"], arena["features"]) == (pytest.approx(1 / 120), 0.05, "authors")
 
 
+def _task_rows(out):
+    rep = json.loads((out / "task.json").read_text())
+    rows = list(csv.DictReader(io.StringIO((out / "task.csv").read_text())))
+    assert [r["name"] for r in rows] == rep["competitors"] == [r["name"] for r in rep["results"]]
+    for row, res in zip(rows, rep["results"]):
+        assert list(row)[:5] == ["name", "features", "episodes", "success/home", "success/away"]
+        assert float(row["success/home"]) == pytest.approx(res["success/home"]) and res["episodes"] == 2
+        assert 0 <= res["success/home"] + res["success/away"] <= 1  # sudden death: one goal at most
+        assert res["goal_diff"] == pytest.approx(res["goals/home"] - res["goals/away"])
+    return rep
+
+
+def test_evaluate_plays_each_competitor_against_a_frozen_opponent(tmp_path):
+    """opponent=: no payoff; each competitor (one is enough) plays its stage's task against the
+    frozen agent, which has another architecture (here a 1v0 network in 1v1), as train's evaluations
+    do."""
+    out = tmp_path / "task"
+    assert evaluate.main(["shipped:1v1", "shipped:1v1@0", "opponent=shipped:1v0", "episodes=2", "slots=4",
+                          f"out={out}"]) == 0
+    rep = _task_rows(out)
+    assert rep["opponent"] == {"spec": "shipped:1v0", "names": load_spec("shipped:1v0")[3], "features": "authors"}
+    assert rep["arenas"] == [{"features": "authors", "away_features": None}]
+    for res in rep["results"]:
+        assert res["success/home"] in (0, 0.5, 1) and res["episode_length"] > 0
+
+
+@pytest.mark.slow
+def test_evaluate_plays_2v2_teams_of_both_observations_against_a_1v1_opponent(tmp_path):
+    """2v2 teams against a 1v1 agent in both positions (the 2v2 stage's task): a team of each
+    observation plays in its own arena, the opponent on its own observation in both."""
+    other = _v1_copy("shipped:2v2", str(tmp_path / "v1.msgpack"))
+    out = tmp_path / "task"
+    assert evaluate.main(["shipped:2v2", other, "format=2v2", "opponent=shipped:1v1", "episodes=2", "slots=4",
+                          f"out={out}"]) == 0
+    rep = _task_rows(out)
+    assert rep["features"] == ["authors", "v1"] and rep["opponent"]["names"] == load_spec("shipped:1v1")[3] * 2
+    assert rep["arenas"] == [{"features": "authors", "away_features": None},
+                             {"features": "v1", "away_features": "authors"}]
+
+
 @pytest.mark.slow
 def test_the_shipped_2v2_team_evaluates_without_training(tmp_path):
     """The shipped 2v2 team is the two learners of one snapshot, with the order-invariant 2v2
     network, and plays 2v2 matches without training first."""
-    from mjx_soccer.agents.policy import SHIPPED_DIR, load_spec
+    from mjx_soccer.agents.policy import SHIPPED_DIR
 
     _, net, _, names = load_spec("shipped:2v2")
     selected = json.load(open(os.path.join(SHIPPED_DIR, "MANIFEST.json")))["2v2"]["selected"]
