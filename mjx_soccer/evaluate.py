@@ -207,24 +207,42 @@ def competitor_metrics(teams, pairings: dict) -> list[dict]:
     return [{k: v / counts[c] for k, v in sums[c].items()} if counts[c] else {} for c in range(len(teams))]
 
 
+def require_home_net(net, size: int) -> None:
+    """ConfigError unless a home player of `net` can read a match of `size` against `size`."""
+    from mjx_soccer.agents.policy import view_indices
+    try:
+        view_indices(net, 0, size, size - 1)  # a home player's opponents and teammates
+    except ValueError as e:
+        raise ConfigError(str(e)) from None
+
+
+def write_rows(path: str, first: list[str], rows: list[dict], rest=sorted) -> None:
+    """rows as a CSV file written atomically: the columns `first`, then rest(the others)."""
+    from mjx_soccer.checkpoint import write_atomic
+
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, first + rest({k for r in rows for k in r} - set(first)))
+    w.writeheader()
+    w.writerows(rows)
+    write_atomic(path, buf.getvalue().encode())
+
+
 def task(sources: list[str], cfg: EvaluateConfig, log=print) -> dict:
     """Every competitor against cfg.opponent (evaluate's opponent= mode): task.json and task.csv."""
     import jax
     import jax.numpy as jnp
     import numpy as np
 
-    from mjx_soccer.agents.policy import load_playing_team, view_indices
-    from mjx_soccer.checkpoint import write_atomic, write_json
+    from mjx_soccer.agents.policy import load_playing_team
+    from mjx_soccer.checkpoint import write_json
     from mjx_soccer.env.soccer import TEAMS
     from mjx_soccer.evaluation.match import Matches
+    from mjx_soccer.evaluation.selection import gather
 
     t0 = time.time()
     params, net, names, teams, team_names, features = population(sources, cfg)
     size = int(cfg.format[0])
-    try:
-        view_indices(net, 0, size, size - 1)  # a home player's opponents and teammates
-    except ValueError as e:
-        raise ConfigError(str(e)) from None
+    require_home_net(net, size)
     try:
         opponent = load_playing_team(cfg.opponent, size, size)
     except (OSError, ValueError, KeyError) as e:
@@ -236,7 +254,7 @@ def task(sources: list[str], cfg: EvaluateConfig, log=print) -> dict:
         group = [c for c in range(len(teams)) if features[c] == f]
         matches = Matches(cfg.env_config(f, opponent.features), net, opponent.net, slots=cfg.slots)
         arenas.append({"features": f, "away_features": matches.env.cfg.other_away_features})
-        home = jax.tree.map(lambda x: x[jnp.asarray([teams[c] for c in group])], params)  # [P, size, ...]
+        home = gather(params, [teams[c] for c in group])  # [P, size, ...]
         away = jax.tree.map(lambda x: jnp.broadcast_to(x, (len(group),) + x.shape), opponent.params)
         r = jax.device_get(matches(home, away, key, cfg.episodes))
         for k, c in enumerate(group):
@@ -248,14 +266,9 @@ def task(sources: list[str], cfg: EvaluateConfig, log=print) -> dict:
               "arenas": arenas, "results": rows, "wall_s": round(time.time() - t0, 2)}
     os.makedirs(cfg.out, exist_ok=True)
     write_json(os.path.join(cfg.out, "task.json"), report)
-    first = ["name", "features", "episodes", f"success/{TEAMS[0]}", f"success/{TEAMS[1]}", "goal_diff",
-             "episode_length"]
-    fields = first + sorted((k for k in rows[0] if k not in first), key=lambda k: (not k.endswith(TEAMS[0]), k))
-    buf = io.StringIO()
-    w = csv.DictWriter(buf, fields, extrasaction="ignore")
-    w.writeheader()
-    w.writerows(rows)
-    write_atomic(os.path.join(cfg.out, "task.csv"), buf.getvalue().encode())
+    write_rows(os.path.join(cfg.out, "task.csv"),
+               ["name", "features", "episodes", f"success/{TEAMS[0]}", f"success/{TEAMS[1]}", "goal_diff",
+                "episode_length"], rows, rest=lambda ks: sorted(ks, key=lambda k: (not k.endswith(TEAMS[0]), k)))
     for row in rows:
         log(f"[evaluate] {row['name']}: success {row[f'success/{TEAMS[0]}']:.3f} (the opponent "
             f"{row[f'success/{TEAMS[1]}']:.3f}), goal difference {row['goal_diff']:+.3f} a match")
@@ -275,10 +288,9 @@ def evaluate(sources: list[str], cfg: EvaluateConfig, log=print) -> dict:
     params, net, names, teams, team_names, features = population(sources, cfg)
     try:
         env_cfg = cfg.env_config(features[0])
-        from mjx_soccer.agents.policy import view_indices
-        view_indices(net, 0, env_cfg.away, env_cfg.home - 1)  # a home player's opponents and teammates
     except ValueError as e:
         raise ConfigError(str(e)) from None
+    require_home_net(net, env_cfg.home)
     arenas = {}  # (home features, away features) -> Matches, built for the pairings that need them
 
     def matches(home_features: str, away_features: str):
@@ -311,13 +323,7 @@ def evaluate(sources: list[str], cfg: EvaluateConfig, log=print) -> dict:
     for name, row in zip(team_names, payoff):
         w.writerow([name] + [f"{v:.4f}" for v in row])
     write_atomic(os.path.join(cfg.out, "payoff.csv"), buf.getvalue().encode())
-    buf = io.StringIO()
-    first = ["name", "features", "nash_rating", "nash_mass"]
-    fields = first + sorted({k for r in rows for k in r} - set(first))
-    w = csv.DictWriter(buf, fields)
-    w.writeheader()
-    w.writerows(rows)
-    write_atomic(os.path.join(cfg.out, "agents.csv"), buf.getvalue().encode())
+    write_rows(os.path.join(cfg.out, "agents.csv"), ["name", "features", "nash_rating", "nash_mass"], rows)
     best = max(range(len(rows)), key=lambda c: rows[c]["nash_rating"])
     log(f"[evaluate] best Nash rating: {team_names[best]} ({ratings[best]:.3f}); {report['wall_s']:.1f} s "
         f"-> {cfg.out}/payoff.json, payoff.csv, agents.csv")
