@@ -39,6 +39,11 @@
 #               against unrolled (unroll_solver=true), 1v1 at 1,024 and 65,536 matches and 2v2
 #               at 65,536, and the 1v0 defaults' training chunk with each; last the ES ablation: the same 1v1 with es=false
 #               (issue 6; paper: ES about +20 %), which the device time may cut.
+#   repro1v1    issue 6 over two sessions (several seeds past 1v0, and the ablations beside them): the
+#               curriculum's 1v1 with 2 seeds against the shipped 1v0 agent and its selection, then
+#               es=false and reward=sparse in the same shape. About 23 minutes.
+#   repro2v2    the second half: 2v2 with HCT, 2 seeds, against OPPONENT_1V1 (repro1v1's selection) and
+#               its selection, then the same without HCT (0.05 s). About 26 minutes.
 #   levers_repro  the training chunk as built, with unroll_solver=true and with flat_optimizer=false
 #               (`levers`), then `repro` with those of them that ran more than 3 % faster. Its
 #               two calls (2026-12-14, H100) ran the levers, 1v0 (one seed then) and 0.8M of 1v1.
@@ -218,6 +223,37 @@ $CUR stages=2v2 snapshot_every=80000 control_timestep=0.1 num_envs=4096 batch_si
 unroll
 step "ablation: 1v1 without ES against the same selected 1v0 agent (otherwise as the curriculum's 1v1)"
 python3 -m mjx_soccer.train stage=1v1 opponent=/tmp/cur/1v0 es=false $S1V1 ${FAST:-} eval_every=1000000 run_dir=/tmp/cur/1v1_noes \
+  2>&1 | quiet >> "$J/curriculum.log"
+}
+
+repro1v1() {  # issue 6 over two sessions, first half: the curriculum's 1v1 stage with SEEDS_1V1 (2) seeds
+# against OPPONENT_1V0 (the shipped 1v0 agent, the curriculum's 2026-12-23 selection), repro's
+# sizes (9M steps a seed), and its selection (to carry into repro2v2); then the ES and reward
+# ablations in the same shape, seeds and opponent: es=false, reward=sparse. About 23 minutes
+# (two seeds in one program: 1.26x one seed's env steps/s, 2026-12-23, H100).
+local n=${SEEDS_1V1:-2}
+OPPONENT_1V0=${OPPONENT_1V0:-mjx_soccer/agents/shipped/1v0.msgpack}
+given 1v0 "$OPPONENT_1V0"
+local S="num_envs=4096 batch_size=8192 updates_per_iter=64 total_steps=${STEPS_1V1:-9000000} snapshot_every=80000 eval_every=1000000 num_seeds=$n"
+step "curriculum 1v1 (4,096 matches, 64 x 8,192, $n seeds, ${STEPS_1V1:-9000000} steps, n_step=3)"
+python3 -m mjx_soccer.curriculum root=/tmp/cur stages=1v1 $S $SEL 2>&1 | quiet >> "$J/curriculum.log"
+for set in es=false reward=sparse; do
+  step "ablation 1v1 $set against /tmp/cur/1v0 ($S)"
+  python3 -m mjx_soccer.train stage=1v1 opponent=/tmp/cur/1v0 $set $S run_dir=/tmp/cur/1v1_${set/=/_} \
+    2>&1 | quiet >> "$J/curriculum.log"
+done
+}
+
+repro2v2() {  # issue 6's second half: the curriculum's 2v2 stage (HCT: trained at 0.1 s) with SEEDS_2V2 (2)
+# seeds against OPPONENT_1V1 (required: the selection repro1v1 brought back), 8M steps a seed,
+# and its selection; then the HCT ablation: the same at 0.05 s. About 26 minutes.
+local n=${SEEDS_2V2:-2}
+given 1v1 "${OPPONENT_1V1:-}" || { step "repro2v2 needs OPPONENT_1V1"; exit 2; }
+local S="num_envs=4096 batch_size=8192 updates_per_iter=32 total_steps=${STEPS_2V2:-8000000} snapshot_every=80000 eval_every=1000000 num_seeds=$n"
+step "curriculum 2v2 (HCT 0.1 s, 4,096 matches, 32 x 8,192, $n seeds, ${STEPS_2V2:-8000000} steps, n_step=3)"
+python3 -m mjx_soccer.curriculum root=/tmp/cur stages=2v2 control_timestep=0.1 $S $SEL 2>&1 | quiet >> "$J/curriculum.log"
+step "ablation 2v2 control_timestep=0.05 against /tmp/cur/1v1 ($S)"
+python3 -m mjx_soccer.train stage=2v2 opponent=/tmp/cur/1v1 control_timestep=0.05 $S run_dir=/tmp/cur/2v2_noHCT \
   2>&1 | quiet >> "$J/curriculum.log"
 }
 
@@ -635,6 +671,8 @@ case "$PLAN" in
   speed_profile) speed_profile ;;
   next) speed_profile; nstep 1; nstep 3; payoff /tmp/cur/n3/snapshots ;;
   repro) repro ;;
+  repro1v1) repro1v1 ;;
+  repro2v2) repro2v2 ;;
   levers_repro) levers; FAST=$(faster_overrides); repro ;;
   ablations) ablations ;;
   targets) target2v2; target1v1 ;;
