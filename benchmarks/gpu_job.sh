@@ -42,6 +42,8 @@
 #   repro1v1    issue 6 over two sessions (several seeds past 1v0, and the ablations beside them): the
 #               curriculum's 1v1 with 2 seeds against the shipped 1v0 agent and its selection, then
 #               es=false and reward=sparse in the same shape. About 23 minutes.
+#   ablate1v1   1v1's es=false and reward=sparse, one seed each, against shipped:1v0, in the shape of
+#               the 2026-12-23 curriculum's 1v1 (the baseline). About 11 minutes.
 #   repro2v2    the second half: 2v2 with HCT, 2 seeds, against OPPONENT_1V1 (repro1v1's selection) and
 #               its selection, then the same without HCT (0.05 s). About 26 minutes.
 #   levers_repro  the training chunk as built, with unroll_solver=true and with flat_optimizer=false
@@ -241,6 +243,16 @@ for set in es=false reward=sparse; do
   step "ablation 1v1 $set against /tmp/cur/1v0 ($S)"
   python3 -m mjx_soccer.train stage=1v1 opponent=/tmp/cur/1v0 $set $S run_dir=/tmp/cur/1v1_${set/=/_} \
     2>&1 | quiet >> "$J/curriculum.log"
+done
+}
+
+ablate1v1() {  # issue 6's 1v1 ablations for a session with under 15 minutes of device time: es=false,
+# then reward=sparse, one seed each, against shipped:1v0 (the 2026-12-23 curriculum's 1v0
+# selection) in the shape of that curriculum's 1v1 stage (one seed, ES, dense: 68.6 % at 9M,
+# RESULTS.md 2026-12-23), so that stage is the baseline. About 5.5 minutes a run (H100)
+local S="num_envs=4096 batch_size=8192 updates_per_iter=64 total_steps=${STEPS_1V1:-9000000} snapshot_every=80000 eval_every=1000000"
+for set in es=false reward=sparse; do
+  ablate 1v1 shipped:1v0 $set "$S"
 done
 }
 
@@ -672,6 +684,7 @@ case "$PLAN" in
   next) speed_profile; nstep 1; nstep 3; payoff /tmp/cur/n3/snapshots ;;
   repro) repro ;;
   repro1v1) repro1v1 ;;
+  ablate1v1) ablate1v1 ;;
   repro2v2) repro2v2 ;;
   levers_repro) levers; FAST=$(faster_overrides); repro ;;
   ablations) ablations ;;
