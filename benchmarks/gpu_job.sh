@@ -35,9 +35,8 @@
 #               selection. Every stage's selected agent comes back in job.tgz (selected.msgpack), to ship.
 #               Its first call (2026-12-14, H100, OPPONENT_1V0=the shipped agent) ran 1v1; the
 #               machine was taken back during 1v1's selection.
-#               Then `unroll`: env_sps with MJX's solver loop as a while loop (the default)
-#               against unrolled (unroll_solver=true), 1v1 at 1,024 and 65,536 matches and 2v2
-#               at 65,536, and the 1v0 defaults' training chunk with each; last the ES ablation: the same 1v1 with es=false
+#               (2026-12-23's run also ran `unroll` after 2v2; it is its own plan now.) Last the
+#               ES ablation: the same 1v1 with es=false
 #               (issue 6; paper: ES about +20 %), which the device time may cut.
 #   repro1v1    issue 6 over two sessions (several seeds past 1v0, and the ablations beside them): the
 #               curriculum's 1v1 with 2 seeds against the shipped 1v0 agent and its selection, then
@@ -222,7 +221,6 @@ fi
 step "curriculum 2v2 (HCT 0.1 s, 4,096 matches, 32 x 8,192, $SEEDS_2V2 seeds, $STEPS_2V2 steps, n_step=3)"
 $CUR stages=2v2 snapshot_every=80000 control_timestep=0.1 num_envs=4096 batch_size=8192 updates_per_iter=32 \
   num_seeds=$SEEDS_2V2 total_steps=$STEPS_2V2 2>&1 | quiet >> "$J/curriculum.log"
-unroll
 step "ablation: 1v1 without ES against the same selected 1v0 agent (otherwise as the curriculum's 1v1)"
 python3 -m mjx_soccer.train stage=1v1 opponent=/tmp/cur/1v0 es=false $S1V1 ${FAST:-} eval_every=1000000 run_dir=/tmp/cur/1v1_noes \
   2>&1 | quiet >> "$J/curriculum.log"
