@@ -43,6 +43,8 @@
 #               es=false and reward=sparse in the same shape. About 23 minutes.
 #   ablate1v1   1v1's es=false and reward=sparse, one seed each, against shipped:1v0, in the shape of
 #               the 2026-12-23 curriculum's 1v1 (the baseline). About 11 minutes.
+#   reuse1v1    issue 4: 1v1 at the authors' sample reuse (2,048 matches, 64 x 8,192: 256 per env step)
+#               against shipped:1v0, 9M steps, no selection. About 8 minutes.
 #   repro2v2    the second half: 2v2 with HCT, 2 seeds, against OPPONENT_1V1 (repro1v1's selection) and
 #               its selection, then the same without HCT (0.05 s). About 26 minutes.
 #   levers_repro  the training chunk as built, with unroll_solver=true and with flat_optimizer=false
@@ -406,6 +408,16 @@ $TR stage=2v2 opponent=shipped:1v1 control_timestep=0.1 updates_per_iter=32 comp
 [ "${SELECT:-1}" = 1 ] && select_run fast2v2
 }
 
+reuse1v1() {  # issue 4: 1v1 at the authors' sample reuse, 256 transitions into updates per env step
+# (2,048 matches, 64 x 8,192; the runs so far use 4,096 matches: reuse 128), against shipped:1v0,
+# 9M steps (STEPS_1V1), no selection; the baseline is the 2026-12-23 curriculum's 1v1 (68.6 % at
+# 9M, 51,200 env steps/s, H100). Predicted: the chunk's time is mostly its update samples, which
+# stay 524,288 an iteration, so about 0.55x the env steps/s (about 7 minutes) and more success at
+# each 1M than the baseline's; whether 9M passes 82.5 % is the question
+local S="batch_size=8192 updates_per_iter=64 total_steps=${STEPS_1V1:-9000000} snapshot_every=80000 eval_every=1000000"
+ablate 1v1 shipped:1v0 num_envs=2048 "$S"
+}
+
 reuse2v2() {  # issue 4: target2v2 (71.0 % at 8M and 10M, flat from 8M; reuse 64, 34,198 env steps/s,
   # 2026-12-22, H100) with 64 updates of 8,192 per 4,096 env steps instead of 32. fast2v2 (more
   # steps at less precision) learnt less; this tries more learning per step. Predicted: the 2v2
@@ -713,6 +725,7 @@ case "$PLAN" in
   fast2v2) fast2v2 ;;
   seeds64) seeds64 ;;
   reuse2v2) reuse2v2 ;;
+  reuse1v1) reuse1v1 ;;
   bf16train) bf16train ;;
   v1pair) v1pair ;;
   authors1v1) authors1v1 ;;
