@@ -123,6 +123,10 @@ class TrainConfig:
     trunk_sizes: tuple[int, ...] = (256, 256)
     es: bool = True
     """Experience sharing with frozen opponents (stages with opponents)."""
+    es_share: float | None = None
+    """The share of each experience-sharing batch drawn from the frozen opponents' buffers, in
+    equal parts (the rest from the learner's own); None: the paper's equal split over the own
+    and every opponent's buffer (1v1: 1/2, 2v2: 2/3). Not the paper's: a lever to try."""
     control_timestep: float = 0.05
     physics_timestep: float = 0.005
     ls_iterations: int = EnvConfig.ls_iterations
@@ -204,6 +208,10 @@ class TrainConfig:
             bad("total_steps", f"at least num_envs={self.num_envs}")
         if not 0 < self.snapshot_fraction <= 1:
             bad("snapshot_fraction", "in (0, 1]")
+        if self.es_share is not None and not 0 < self.es_share < 1:
+            bad("es_share", "in (0, 1), or none (the paper's equal split)")
+        if self.es_share is not None and not self.es:
+            bad("es_share", "none with es=false (no opponent's buffer is shared)")
         if any(h < 1 for h in self.head_sizes + self.trunk_sizes) or not self.head_sizes or not self.trunk_sizes:
             bad("head_sizes" if not self.head_sizes or min(self.head_sizes) < 1 else "trunk_sizes",
                 "one or more positive layer sizes")

@@ -50,6 +50,10 @@ def test_experience_sharing_batch_composition():
     s = np.asarray(two["step"])
     assert len(s) == 255 and [np.sum(s < 1000), np.sum((s >= 1000) & (s < 2000)), np.sum(s >= 2000)] == [85] * 3
     assert replay.shared_counts(256, 3) == 85
+    three = replay.sample_shared([own, opp1, opp2], jax.random.PRNGKey(3), 256, opponent_share=0.75)  # 96 x 2 + 64
+    s = np.asarray(three["step"])
+    assert [np.sum(s < 1000), np.sum((s >= 1000) & (s < 2000)), np.sum(s >= 2000)] == [64, 96, 96]
+    assert replay.shared_split(256, 2, 0.75) == [64, 192] and replay.shared_split(256, 1, 0.75) == [256]
 
 
 def test_nstep_transitions_fold_one_match_and_stop_where_it_ended():

@@ -104,6 +104,8 @@ def _tensorboard_scalars(logdir: str) -> dict[str, list[tuple[int, float]]]:
     (["preset=../configs/smoke"], "preset '../configs/smoke' is not allowed: one of ['smoke']"),  # no paths
     (["preset=1v1"], "preset '1v1' is not allowed: one of ['smoke']"),  # a stage's file: stage=1v1
     (["seed=-1"], "seed=-1 is not allowed: an integer in [0, 2**31)"),
+    (["es_share=1"], "es_share=1.0 is not allowed: in (0, 1), or none (the paper's equal split)"),
+    (["es=false", "es_share=0.5"], "es_share=0.5 is not allowed: none with es=false"),
     (["seed=" + "9" * 23], "seed=" + "9" * 23 + " is not allowed: an integer in [0, 2**31)"),
     (["num_envs=\u0661\u0660\u0660"], "num_envs='\u0661\u0660\u0660' is not allowed: an integer"),  # Arabic-Indic 100
     (["lr_per_seed=1e-4,nan"], "lr_per_seed='1e-4,nan' is not allowed: comma-separated floats"),
@@ -560,6 +562,35 @@ def test_grouped_updates_compute_what_the_cond_on_the_step_count_does():
     assert all(moved)
     for k in ("critic_loss", "actor_loss", "q"):
         assert float(m_g[k]) == pytest.approx(float(m_c[k]), rel=1e-5) and float(m_g[k]) != 0.0
+
+
+def test_es_share_sets_the_opponents_part_of_every_batch():
+    """es_share reaches the loop's batches: the learner's buffer holds reward 0, the opponent's
+    reward 30, every transition terminal, so the first critic losses are about the share of
+    opponent transitions times 30^2 (a fresh critic's Q is near 0): 3/4 against the paper's 1/2."""
+    from mjx_soccer.agents import replay
+    from mjx_soccer.training.loop import Trainer
+
+    losses = {}
+    for share in ("none", "0.75"):
+        cfg = parse_overrides(["stage=1v1", "preset=smoke", "updates_per_iter=2", "policy_delay=2", "n_step=1",
+                               f"es_share={share}"])
+        trainer = Trainer(cfg)
+        r = trainer.init(jax.random.PRNGKey(2))
+        data = r.buffers.data  # [devices, seeds, players, slots, ...]
+        shape = lambda x: data.obs.shape[:3] + (100,) + x.shape[4:]  # noqa: E731
+        player = np.arange(data.obs.shape[2]).reshape(1, 1, -1, 1)
+        trans = data._replace(obs=jax.random.uniform(jax.random.PRNGKey(3), shape(data.obs), minval=-1.0),
+                              action=jax.random.uniform(jax.random.PRNGKey(4), shape(data.action), minval=-1.0),
+                              reward=jax.numpy.asarray(np.broadcast_to(np.where(player == 0, 0.0, 30.0),
+                                                                       shape(data.reward)), data.reward.dtype),
+                              next_obs=jax.random.uniform(jax.random.PRNGKey(5), shape(data.next_obs), minval=-1.0),
+                              terminated=jax.numpy.ones(shape(data.terminated), data.terminated.dtype))
+        r = r.replace(buffers=jax.vmap(jax.vmap(jax.vmap(replay.add)))(r.buffers, trans))
+        _, metrics = jax.jit(trainer.updates)(r)
+        losses[share] = float(metrics["critic_loss"])
+    assert losses["0.75"] / losses["none"] == pytest.approx(1.5, rel=0.02), losses
+    assert replay.shared_split(256, 2, 0.75) == [64, 192] and replay.shared_split(256, 3, 0.5) == [128, 64, 64]
 
 
 def test_commands_keep_a_compile_cache_set_already():

@@ -88,15 +88,26 @@ def shared_counts(batch_size: int, n_buffers: int) -> int:
     return batch_size // n_buffers
 
 
+def shared_split(batch_size: int, n_buffers: int, opponent_share: float | None = None) -> list[int]:
+    """Transitions from each buffer of an experience-sharing batch, the learner's own first.
+    opponent_share None: the paper's equal parts (shared_counts from each); a share s in (0, 1):
+    floor(s M / n_opponents) from each opponent's buffer and the rest of the M from the own."""
+    if opponent_share is None or n_buffers == 1:
+        return [shared_counts(batch_size, n_buffers)] * n_buffers
+    per_opponent = int(opponent_share * batch_size) // (n_buffers - 1)
+    return [batch_size - per_opponent * (n_buffers - 1)] + [per_opponent] * (n_buffers - 1)
+
+
 def sample_shared(buffers: list[Buffer], key: jax.Array, batch_size: int, n_step: int = 1, stride: int = 1,
-                  gamma: float = 1.0) -> Any:
-    """Experience sharing: equal parts from the learner's own buffer (first) and each frozen
-    opponent's buffer, concatenated; floor(batch_size / len(buffers)) from each. n_step > 1 draws
-    n-step transitions (sample_nstep, with stride and gamma) from every buffer."""
-    per = shared_counts(batch_size, len(buffers))
+                  gamma: float = 1.0, opponent_share: float | None = None) -> Any:
+    """Experience sharing: parts from the learner's own buffer (first) and each frozen opponent's
+    buffer, concatenated, as shared_split counts them (by default the paper's equal parts,
+    floor(batch_size / len(buffers)) from each). n_step > 1 draws n-step transitions
+    (sample_nstep, with stride and gamma) from every buffer."""
+    counts = shared_split(batch_size, len(buffers), opponent_share)
     keys = jax.random.split(key, len(buffers))
     if n_step > 1:
-        parts = [sample_nstep(b, k, per, n_step, stride, gamma) for b, k in zip(buffers, keys)]
+        parts = [sample_nstep(b, k, n, n_step, stride, gamma) for b, k, n in zip(buffers, keys, counts)]
     else:
-        parts = [sample(b, k, per) for b, k in zip(buffers, keys)]
+        parts = [sample(b, k, n) for b, k, n in zip(buffers, keys, counts)]
     return jax.tree.map(lambda *xs: jnp.concatenate(xs), *parts)

@@ -263,7 +263,8 @@ class Trainer:
 
     def es_sources(self) -> list[list[int]]:
         """For each learner, the buffers its batches draw from: its own, then (with experience
-        sharing) every frozen opponent's, floor(batch / n) transitions from each."""
+        sharing) every frozen opponent's, floor(batch / n) transitions from each (es_share: that
+        share of the batch from the opponents, in equal parts; replay.shared_split)."""
         L, players = self.num_learners, self.env.num_players
         return [[l] + (list(range(L, players)) if self.cfg.es else []) for l in range(L)]
 
@@ -290,7 +291,7 @@ class Trainer:
             ks = jax.random.split(k, 2 * L)
             batches = [replay.sample_shared([jax.tree.map(lambda x, i=i: x[i], buffers) for i in sources[l]],
                                             ks[2 * l], local_batch, n_step=cfg.n_step, stride=self.local_envs,
-                                            gamma=cfg.gamma) for l in range(L)]
+                                            gamma=cfg.gamma, opponent_share=cfg.es_share) for l in range(L)]
             batch = jax.tree.map(lambda *xs: jnp.stack(xs), *batches)  # [L, B, ...]
             learners, metrics = jax.vmap(agent.update_critic)(learners, batch, ks[1::2])
             return learners, batch, jax.tree.map(jnp.mean, metrics)
