@@ -45,6 +45,8 @@
 #               the 2026-12-23 curriculum's 1v1 (the baseline). About 11 minutes.
 #   reuse1v1    issue 4: 1v1 at the authors' sample reuse (2,048 matches, 64 x 8,192: 256 per env step)
 #               against shipped:1v0, 9M steps, no selection. About 8 minutes.
+#   share1v1    issue 4: 1v1 with es_share=0.75 (three quarters of each batch from the opponent's buffer)
+#               against shipped:1v0, 9M steps, no selection. About 5.5 minutes.
 #   repro2v2    the second half: 2v2 with HCT, 2 seeds, against OPPONENT_1V1 (repro1v1's selection) and
 #               its selection, then the same without HCT (0.05 s). About 26 minutes.
 #   levers_repro  the training chunk as built, with unroll_solver=true and with flat_optimizer=false
@@ -418,6 +420,15 @@ local S="batch_size=8192 updates_per_iter=64 total_steps=${STEPS_1V1:-9000000} s
 ablate 1v1 shipped:1v0 num_envs=2048 "$S"
 }
 
+share1v1() {  # issue 4: 1v1 with three quarters of each batch from the 1v0 opponent's buffer
+# (es_share=0.75; the paper's ES: half), otherwise as the 2026-12-23 curriculum's 1v1 (68.6 % at 9M,
+# H100; es=false 17.9 %, so the shared part carries most of the learning), against shipped:1v0,
+# no selection. Predicted: the same env steps/s (the batch size stays), faster early learning;
+# whether the plateau rises is the question. About 5.5 minutes
+local S="num_envs=4096 batch_size=8192 updates_per_iter=64 total_steps=${STEPS_1V1:-9000000} snapshot_every=80000 eval_every=1000000"
+ablate 1v1 shipped:1v0 es_share=0.75 "$S"
+}
+
 reuse2v2() {  # issue 4: target2v2 (71.0 % at 8M and 10M, flat from 8M; reuse 64, 34,198 env steps/s,
   # 2026-12-22, H100) with 64 updates of 8,192 per 4,096 env steps instead of 32. fast2v2 (more
   # steps at less precision) learnt less; this tries more learning per step. Predicted: the 2v2
@@ -726,6 +737,7 @@ case "$PLAN" in
   seeds64) seeds64 ;;
   reuse2v2) reuse2v2 ;;
   reuse1v1) reuse1v1 ;;
+  share1v1) share1v1 ;;
   bf16train) bf16train ;;
   v1pair) v1pair ;;
   authors1v1) authors1v1 ;;
