@@ -54,6 +54,7 @@ def test_experience_sharing_batch_composition():
     s = np.asarray(three["step"])
     assert [np.sum(s < 1000), np.sum((s >= 1000) & (s < 2000)), np.sum(s >= 2000)] == [64, 96, 96]
     assert replay.shared_split(256, 2, 0.75) == [64, 192] and replay.shared_split(256, 1, 0.75) == [256]
+    assert replay.shared_split(256, 3, 0.5) == [128, 64, 64] and replay.shared_split(100, 2, 0.29) == [71, 29]
 
 
 def test_nstep_transitions_fold_one_match_and_stop_where_it_ended():

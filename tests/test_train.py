@@ -590,7 +590,6 @@ def test_es_share_sets_the_opponents_part_of_every_batch():
         _, metrics = jax.jit(trainer.updates)(r)
         losses[share] = float(metrics["critic_loss"])
     assert losses["0.75"] / losses["none"] == pytest.approx(1.5, rel=0.02), losses
-    assert replay.shared_split(256, 2, 0.75) == [64, 192] and replay.shared_split(256, 3, 0.5) == [128, 64, 64]
 
 
 def test_commands_keep_a_compile_cache_set_already():

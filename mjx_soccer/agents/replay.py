@@ -94,7 +94,7 @@ def shared_split(batch_size: int, n_buffers: int, opponent_share: float | None =
     floor(s M / n_opponents) from each opponent's buffer and the rest of the M from the own."""
     if opponent_share is None or n_buffers == 1:
         return [shared_counts(batch_size, n_buffers)] * n_buffers
-    per_opponent = int(opponent_share * batch_size) // (n_buffers - 1)
+    per_opponent = int(round(opponent_share * batch_size, 6)) // (n_buffers - 1)  # 0.29 * 100: 29, not 28
     return [batch_size - per_opponent * (n_buffers - 1)] + [per_opponent] * (n_buffers - 1)
 
 
