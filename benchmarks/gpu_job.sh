@@ -139,6 +139,8 @@ export PYTHONPATH=/tmp/site:$PWD PYTHONUNBUFFERED=1
 step() { echo "[$(date +%T)] $*" >> "$J/steps.log"; }
 quiet() { grep -v -e "Failed to import warp" -e "Failed to import mujoco_warp" -e "^$" ; }  # MJX's notes on MuJoCo Warp
 SEL="task_episodes=1000 payoff_episodes=500 max_finalists=4 slots=32768"  # every plan's selections
+SHAPE1V1="num_envs=4096 batch_size=8192 updates_per_iter=64 snapshot_every=80000 eval_every=1000000"  # the
+# 2026-12-23 curriculum's 1v1 stage (the baseline of repro1v1, ablate1v1 and share1v1), total_steps apart
 TR0="python3 -m mjx_soccer.train eval_every=2000000 snapshot_every=80000 num_envs=4096"  # the long runs' settings
 TR="$TR0 batch_size=8192"  # target2v2, target1v1, twoseeds1v1, startup; fast1v1 gives $TR0 its own batch size
 
@@ -238,13 +240,11 @@ repro1v1() {  # issue 6 over two sessions, first half: the curriculum's 1v1 stag
 local n=${SEEDS_1V1:-2}
 OPPONENT_1V0=${OPPONENT_1V0:-mjx_soccer/agents/shipped/1v0.msgpack}
 given 1v0 "$OPPONENT_1V0"
-local S="num_envs=4096 batch_size=8192 updates_per_iter=64 total_steps=${STEPS_1V1:-9000000} snapshot_every=80000 eval_every=1000000 num_seeds=$n"
+local S="$SHAPE1V1 total_steps=${STEPS_1V1:-9000000} num_seeds=$n"
 step "curriculum 1v1 (4,096 matches, 64 x 8,192, $n seeds, ${STEPS_1V1:-9000000} steps, n_step=3)"
 python3 -m mjx_soccer.curriculum root=/tmp/cur stages=1v1 $S $SEL 2>&1 | quiet >> "$J/curriculum.log"
 for set in es=false reward=sparse; do
-  step "ablation 1v1 $set against /tmp/cur/1v0 ($S)"
-  python3 -m mjx_soccer.train stage=1v1 opponent=/tmp/cur/1v0 $set $S run_dir=/tmp/cur/1v1_${set/=/_} \
-    2>&1 | quiet >> "$J/curriculum.log"
+  ablate 1v1 /tmp/cur/1v0 $set "$S"
 done
 }
 
@@ -252,9 +252,8 @@ ablate1v1() {  # issue 6's 1v1 ablations for a session with under 15 minutes of 
 # then reward=sparse, one seed each, against shipped:1v0 (the 2026-12-23 curriculum's 1v0
 # selection) in the shape of that curriculum's 1v1 stage (one seed, ES, dense: 68.6 % at 9M,
 # RESULTS.md 2026-12-23), so that stage is the baseline. About 5.5 minutes a run (H100)
-local S="num_envs=4096 batch_size=8192 updates_per_iter=64 total_steps=${STEPS_1V1:-9000000} snapshot_every=80000 eval_every=1000000"
 for set in es=false reward=sparse; do
-  ablate 1v1 shipped:1v0 $set "$S"
+  ablate 1v1 shipped:1v0 $set "$SHAPE1V1 total_steps=${STEPS_1V1:-9000000}"
 done
 }
 
@@ -266,9 +265,7 @@ given 1v1 "${OPPONENT_1V1:-}" || { step "repro2v2 needs OPPONENT_1V1"; exit 2; }
 local S="num_envs=4096 batch_size=8192 updates_per_iter=32 total_steps=${STEPS_2V2:-8000000} snapshot_every=80000 eval_every=1000000 num_seeds=$n"
 step "curriculum 2v2 (HCT 0.1 s, 4,096 matches, 32 x 8,192, $n seeds, ${STEPS_2V2:-8000000} steps, n_step=3)"
 python3 -m mjx_soccer.curriculum root=/tmp/cur stages=2v2 control_timestep=0.1 $S $SEL 2>&1 | quiet >> "$J/curriculum.log"
-step "ablation 2v2 control_timestep=0.05 against /tmp/cur/1v1 ($S)"
-python3 -m mjx_soccer.train stage=2v2 opponent=/tmp/cur/1v1 control_timestep=0.05 $S run_dir=/tmp/cur/2v2_noHCT \
-  2>&1 | quiet >> "$J/curriculum.log"
+ablate 2v2 /tmp/cur/1v1 control_timestep=0.05 "$S"
 }
 
 ablate() {  # $1 stage, $2 the opponent, $3 the setting compared, $4 the stage's sizes
@@ -425,8 +422,7 @@ share1v1() {  # issue 4: 1v1 with three quarters of each batch from the 1v0 oppo
 # H100; es=false 17.9 %, so the shared part carries most of the learning), against shipped:1v0,
 # no selection. Predicted: the same env steps/s (the batch size stays), faster early learning;
 # whether the plateau rises is the question. About 5.5 minutes
-local S="num_envs=4096 batch_size=8192 updates_per_iter=64 total_steps=${STEPS_1V1:-9000000} snapshot_every=80000 eval_every=1000000"
-ablate 1v1 shipped:1v0 es_share=0.75 "$S"
+ablate 1v1 shipped:1v0 es_share=0.75 "$SHAPE1V1 total_steps=${STEPS_1V1:-9000000}"
 }
 
 reuse2v2() {  # issue 4: target2v2 (71.0 % at 8M and 10M, flat from 8M; reuse 64, 34,198 env steps/s,
