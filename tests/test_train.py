@@ -525,29 +525,36 @@ def test_stagger_starts_spreads_the_first_time_limits_and_keeps_the_kick_offs():
     np.testing.assert_array_equal(np.asarray(runners["true"].env.data.qpos), np.asarray(runners["false"].env.data.qpos))
 
 
+def _fill_buffers(runner, key, slots: int = 100, **fields):
+    """runner with every buffer (devices, seeds, players) given `slots` random transitions through
+    replay.add; fields: a transition field's value as a function of its shape instead."""
+    from mjx_soccer.agents import replay
+
+    data = runner.buffers.data
+    shape = lambda x: data.obs.shape[:3] + (slots,) + x.shape[4:]  # noqa: E731
+    k = jax.random.split(key, 6)
+    random = dict(obs=lambda sh: jax.random.uniform(k[0], sh, minval=-1.0),
+                  action=lambda sh: jax.random.uniform(k[1], sh, minval=-1.0),
+                  reward=lambda sh: jax.random.normal(k[2], sh),
+                  next_obs=lambda sh: jax.random.uniform(k[3], sh, minval=-1.0),
+                  terminated=lambda sh: jax.random.bernoulli(k[4], 0.1, sh),
+                  truncated=lambda sh: jax.random.bernoulli(k[5], 0.1, sh))
+    trans = data._replace(**{name: {**random, **fields}[name](shape(getattr(data, name)))
+                             for name in random if getattr(data, name) is not None})
+    return runner.replace(buffers=jax.vmap(jax.vmap(jax.vmap(replay.add)))(runner.buffers, trans))
+
+
 @pytest.mark.slow  # the default suite's time (about 10 min): its own programs
 def test_grouped_updates_compute_what_the_cond_on_the_step_count_does():
     """When policy_delay divides updates_per_iter the loop's updates run as groups of critic
     steps and one actor step, without a lax.cond; the learners come out as the cond path's (1v1,
     so the batches mix both buffers under ES, two seeds, 3-step targets)."""
-    from mjx_soccer.agents import replay
     from mjx_soccer.training.loop import Trainer
 
     cfg = parse_overrides(["stage=1v1", "preset=smoke", "num_seeds=2", "updates_per_iter=4", "policy_delay=2",
                            "n_step=3"])
     trainer = Trainer(cfg)
-    r = trainer.init(jax.random.PRNGKey(2))
-    # Fill every buffer (devices, seeds, players) with 100 random transitions through replay.add.
-    data = r.buffers.data
-    shape = lambda x: data.obs.shape[:3] + (100,) + x.shape[4:]  # noqa: E731
-    k = jax.random.split(jax.random.PRNGKey(3), 6)
-    trans = data._replace(obs=jax.random.uniform(k[0], shape(data.obs), minval=-1.0),
-                          action=jax.random.uniform(k[1], shape(data.action), minval=-1.0),
-                          reward=jax.random.normal(k[2], shape(data.reward)),
-                          next_obs=jax.random.uniform(k[3], shape(data.next_obs), minval=-1.0),
-                          terminated=jax.random.bernoulli(k[4], 0.1, shape(data.terminated)),
-                          truncated=jax.random.bernoulli(k[5], 0.1, shape(data.truncated)))
-    r = r.replace(buffers=jax.vmap(jax.vmap(jax.vmap(replay.add)))(r.buffers, trans))
+    r = _fill_buffers(trainer.init(jax.random.PRNGKey(2)), jax.random.PRNGKey(3))
 
     def fn(grouped):
         return lambda rr: trainer.updates(rr, grouped)
@@ -568,25 +575,18 @@ def test_es_share_sets_the_opponents_part_of_every_batch():
     """es_share reaches the loop's batches: the learner's buffer holds reward 0, the opponent's
     reward 30, every transition terminal, so the first critic losses are about the share of
     opponent transitions times 30^2 (a fresh critic's Q is near 0): 3/4 against the paper's 1/2."""
-    from mjx_soccer.agents import replay
     from mjx_soccer.training.loop import Trainer
+
+    def reward(shape):  # [devices, seeds, players, slots]: 0 for the learner (player 0), 30 for the opponent
+        return jax.numpy.where(jax.numpy.arange(shape[2]).reshape(1, 1, -1, 1) == 0, 0.0, 30.0) * jax.numpy.ones(shape)
 
     losses = {}
     for share in ("none", "0.75"):
         cfg = parse_overrides(["stage=1v1", "preset=smoke", "updates_per_iter=2", "policy_delay=2", "n_step=1",
                                f"es_share={share}"])
         trainer = Trainer(cfg)
-        r = trainer.init(jax.random.PRNGKey(2))
-        data = r.buffers.data  # [devices, seeds, players, slots, ...]
-        shape = lambda x: data.obs.shape[:3] + (100,) + x.shape[4:]  # noqa: E731
-        player = np.arange(data.obs.shape[2]).reshape(1, 1, -1, 1)
-        trans = data._replace(obs=jax.random.uniform(jax.random.PRNGKey(3), shape(data.obs), minval=-1.0),
-                              action=jax.random.uniform(jax.random.PRNGKey(4), shape(data.action), minval=-1.0),
-                              reward=jax.numpy.asarray(np.broadcast_to(np.where(player == 0, 0.0, 30.0),
-                                                                       shape(data.reward)), data.reward.dtype),
-                              next_obs=jax.random.uniform(jax.random.PRNGKey(5), shape(data.next_obs), minval=-1.0),
-                              terminated=jax.numpy.ones(shape(data.terminated), data.terminated.dtype))
-        r = r.replace(buffers=jax.vmap(jax.vmap(jax.vmap(replay.add)))(r.buffers, trans))
+        r = _fill_buffers(trainer.init(jax.random.PRNGKey(2)), jax.random.PRNGKey(3), reward=reward,
+                          terminated=lambda shape: jax.numpy.ones(shape, bool))
         _, metrics = jax.jit(trainer.updates)(r)
         losses[share] = float(metrics["critic_loss"])
     assert losses["0.75"] / losses["none"] == pytest.approx(1.5, rel=0.02), losses
