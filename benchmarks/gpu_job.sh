@@ -43,12 +43,17 @@
 #               es=false and reward=sparse in the same shape. About 23 minutes.
 #   ablate1v1   1v1's es=false and reward=sparse, one seed each, against shipped:1v0, in the shape of
 #               the 2026-12-23 curriculum's 1v1 (the baseline). About 11 minutes.
+#   ablate2v2   2v2's HCT ablation against shipped:1v1 in the shape of the 2026-12-23 curriculum's
+#               2v2 (HCT, seed 0: the baseline): control_timestep=0.05 seed 0, then seed 1 at 0.05
+#               and at 0.1 s. About 21 minutes; the order lets a cut lose the second seed only.
 #   reuse1v1    issue 4: 1v1 at the authors' sample reuse (2,048 matches, 64 x 8,192: 256 per env step)
 #               against shipped:1v0, 9M steps, no selection. About 8 minutes.
 #   share1v1    issue 4: 1v1 with es_share=0.75 (three quarters of each batch from the opponent's buffer)
 #               against shipped:1v0, 9M steps, no selection. About 5.5 minutes.
 #   repro2v2    the second half: 2v2 with HCT, 2 seeds, against OPPONENT_1V1 (repro1v1's selection) and
-#               its selection, then the same without HCT (0.05 s). About 26 minutes.
+#               its selection, then the same without HCT (0.05 s). About 26 minutes. (Its first
+#               half's selection, 2026-12-23, H200, came from `repro` with SEEDS_1V1=2 SEEDS_2V2=2;
+#               ablate2v2 measures HCT against shipped:1v1 without it.)
 #   levers_repro  the training chunk as built, with unroll_solver=true and with flat_optimizer=false
 #               (`levers`), then `repro` with those of them that ran more than 3 % faster. Its
 #               two calls (2026-12-14, H100) ran the levers, 1v0 (one seed then) and 0.8M of 1v1.
@@ -268,9 +273,22 @@ python3 -m mjx_soccer.curriculum root=/tmp/cur stages=2v2 control_timestep=0.1 $
 ablate 2v2 /tmp/cur/1v1 control_timestep=0.05 "$S"
 }
 
-ablate() {  # $1 stage, $2 the opponent, $3 the setting compared, $4 the stage's sizes
+ablate() {  # $1 stage, $2 the opponent, $3 the settings compared (one or more key=value; the run's
+# folder is /tmp/cur/$1_ and them with '=' and ' ' as '_'), $4 the stage's sizes
 step "ablation $1 $3 against $2 ($4)"
-python3 -m mjx_soccer.train stage=$1 opponent=$2 $3 $4 run_dir=/tmp/cur/$1_${3/=/_} 2>&1 | quiet >> "$J/curriculum.log"
+local name=${3//=/_}
+python3 -m mjx_soccer.train stage=$1 opponent=$2 $3 $4 run_dir=/tmp/cur/$1_${name// /_} 2>&1 | quiet >> "$J/curriculum.log"
+}
+
+ablate2v2() {  # issue 6's 2v2 HCT ablation for a session with under 25 minutes of device time, against
+# shipped:1v1 (the 2026-12-23 curriculum's 1v1 selection) in the shape of that curriculum's 2v2
+# stage, which is the baseline (HCT: trained at 0.1 s; seed 0; 46.1 % at 8M, RESULTS.md
+# thirty-eighth session): first the same at 0.05 s, then a second seed of both (seed=1). About
+# 7 minutes a run (H100: the baseline's commands took 419 s to train)
+local S="num_envs=4096 batch_size=8192 updates_per_iter=32 total_steps=${STEPS_2V2:-8000000} snapshot_every=80000 eval_every=1000000"
+ablate 2v2 shipped:1v1 control_timestep=0.05 "$S"
+ablate 2v2 shipped:1v1 "control_timestep=0.05 seed=1" "$S"
+ablate 2v2 shipped:1v1 "control_timestep=0.1 seed=1" "$S"
 }
 
 ablations() {  # issue 6's ablations, each stage against the shipped opponents (a bare machine has no
@@ -702,6 +720,7 @@ case "$PLAN" in
   repro) repro ;;
   repro1v1) repro1v1 ;;
   ablate1v1) ablate1v1 ;;
+  ablate2v2) ablate2v2 ;;
   repro2v2) repro2v2 ;;
   levers_repro) levers; FAST=$(faster_overrides); repro ;;
   ablations) ablations ;;
