@@ -146,6 +146,8 @@ quiet() { grep -v -e "Failed to import warp" -e "Failed to import mujoco_warp" -
 SEL="task_episodes=1000 payoff_episodes=500 max_finalists=4 slots=32768"  # every plan's selections
 SHAPE1V1="num_envs=4096 batch_size=8192 updates_per_iter=64 snapshot_every=80000 eval_every=1000000"  # the
 # 2026-12-23 curriculum's 1v1 stage (the baseline of repro1v1, ablate1v1 and share1v1), total_steps apart
+SHAPE2V2="num_envs=4096 batch_size=8192 updates_per_iter=32 snapshot_every=80000 eval_every=1000000"  # its
+# 2v2 stage (repro2v2's and ablate2v2's baseline; trained at 0.1 s), total_steps apart
 TR0="python3 -m mjx_soccer.train eval_every=2000000 snapshot_every=80000 num_envs=4096"  # the long runs' settings
 TR="$TR0 batch_size=8192"  # target2v2, target1v1, twoseeds1v1, startup; fast1v1 gives $TR0 its own batch size
 
@@ -267,7 +269,7 @@ repro2v2() {  # issue 6's second half: the curriculum's 2v2 stage (HCT: trained 
 # and its selection; then the HCT ablation: the same at 0.05 s. About 26 minutes.
 local n=${SEEDS_2V2:-2}
 given 1v1 "${OPPONENT_1V1:-}" || { step "repro2v2 needs OPPONENT_1V1"; exit 2; }
-local S="num_envs=4096 batch_size=8192 updates_per_iter=32 total_steps=${STEPS_2V2:-8000000} snapshot_every=80000 eval_every=1000000 num_seeds=$n"
+local S="$SHAPE2V2 total_steps=${STEPS_2V2:-8000000} num_seeds=$n"
 step "curriculum 2v2 (HCT 0.1 s, 4,096 matches, 32 x 8,192, $n seeds, ${STEPS_2V2:-8000000} steps, n_step=3)"
 python3 -m mjx_soccer.curriculum root=/tmp/cur stages=2v2 control_timestep=0.1 $S $SEL 2>&1 | quiet >> "$J/curriculum.log"
 ablate 2v2 /tmp/cur/1v1 control_timestep=0.05 "$S"
@@ -276,8 +278,7 @@ ablate 2v2 /tmp/cur/1v1 control_timestep=0.05 "$S"
 ablate() {  # $1 stage, $2 the opponent, $3 the settings compared (one or more key=value; the run's
 # folder is /tmp/cur/$1_ and them with '=' and ' ' as '_'), $4 the stage's sizes
 step "ablation $1 $3 against $2 ($4)"
-local name=${3//=/_}
-python3 -m mjx_soccer.train stage=$1 opponent=$2 $3 $4 run_dir=/tmp/cur/$1_${name// /_} 2>&1 | quiet >> "$J/curriculum.log"
+python3 -m mjx_soccer.train stage=$1 opponent=$2 $3 $4 run_dir=/tmp/cur/$1_${3//[= ]/_} 2>&1 | quiet >> "$J/curriculum.log"
 }
 
 ablate2v2() {  # issue 6's 2v2 HCT ablation for a session with under 25 minutes of device time, against
@@ -285,7 +286,7 @@ ablate2v2() {  # issue 6's 2v2 HCT ablation for a session with under 25 minutes 
 # stage, which is the baseline (HCT: trained at 0.1 s; seed 0; 46.1 % at 8M, RESULTS.md
 # thirty-eighth session): first the same at 0.05 s, then a second seed of both (seed=1). About
 # 7 minutes a run (H100: the baseline's commands took 419 s to train)
-local S="num_envs=4096 batch_size=8192 updates_per_iter=32 total_steps=${STEPS_2V2:-8000000} snapshot_every=80000 eval_every=1000000"
+local S="$SHAPE2V2 total_steps=${STEPS_2V2:-8000000}"
 ablate 2v2 shipped:1v1 control_timestep=0.05 "$S"
 ablate 2v2 shipped:1v1 "control_timestep=0.05 seed=1" "$S"
 ablate 2v2 shipped:1v1 "control_timestep=0.1 seed=1" "$S"
