@@ -39,7 +39,8 @@ watch() {
 }
 case "$1" in
   start)
-    mkdir -p /tmp/job && rm -rf /tmp/job/repo && cp -r "$PWD" /tmp/job/repo
+    # a finished job's done marker would end the watch at once (forty-second session)
+    mkdir -p /tmp/job && rm -rf /tmp/job/repo /tmp/job/done && cp -r "$PWD" /tmp/job/repo
     shift
     setsid nohup bash "/tmp/job/repo/${JOB:-benchmarks/gpu_job.sh}" "$@" > /tmp/job/job.log 2>&1 < /dev/null &
     watch
