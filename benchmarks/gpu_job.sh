@@ -48,6 +48,10 @@
 #               and at 0.1 s. About 21 minutes; the order lets a cut lose the second seed only.
 #   reuse1v1    issue 4: 1v1 at the authors' sample reuse (2,048 matches, 64 x 8,192: 256 per env step)
 #               against shipped:1v0, 9M steps, no selection. About 8 minutes.
+#   anneal      issue 4: anneal_lr=true (the learning rates decay linearly to the last iteration)
+#               in 1v1 at reuse 256 (the forty-second session's reuse1v1: 71.1 % at 9M, flat from
+#               7M), in 1v1 at the curriculum's reuse 128 (68.6 %), and in 2v2 with HCT (46.1 / 45.8 %
+#               at 8M), against the shipped opponents. About 17 minutes on an H200.
 #   share1v1    issue 4: 1v1 with es_share=0.75 (three quarters of each batch from the opponent's buffer)
 #               against shipped:1v0, 9M steps, no selection. About 5.5 minutes.
 #   repro2v2    the second half: 2v2 with HCT, 2 seeds, against OPPONENT_1V1 (repro1v1's selection) and
@@ -144,8 +148,9 @@ export PYTHONPATH=/tmp/site:$PWD PYTHONUNBUFFERED=1
 step() { echo "[$(date +%T)] $*" >> "$J/steps.log"; }
 quiet() { grep -v -e "Failed to import warp" -e "Failed to import mujoco_warp" -e "^$" ; }  # MJX's notes on MuJoCo Warp
 SEL="task_episodes=1000 payoff_episodes=500 max_finalists=4 slots=32768"  # every plan's selections
-SHAPE1V1="num_envs=4096 batch_size=8192 updates_per_iter=64 snapshot_every=80000 eval_every=1000000"  # the
-# 2026-12-23 curriculum's 1v1 stage (the baseline of repro1v1, ablate1v1 and share1v1), total_steps apart
+UPD1V1="batch_size=8192 updates_per_iter=64 snapshot_every=80000 eval_every=1000000"  # and 4,096 matches: the
+SHAPE1V1="num_envs=4096 $UPD1V1"  # 2026-12-23 curriculum's 1v1 stage (the baseline of repro1v1, ablate1v1
+# and share1v1), total_steps apart; UPD1V1 alone for plans of other match counts (the CLI refuses a key twice)
 SHAPE2V2="num_envs=4096 batch_size=8192 updates_per_iter=32 snapshot_every=80000 eval_every=1000000"  # its
 # 2v2 stage (repro2v2's and ablate2v2's baseline; trained at 0.1 s), total_steps apart
 TR0="python3 -m mjx_soccer.train eval_every=2000000 snapshot_every=80000 num_envs=4096"  # the long runs' settings
@@ -432,10 +437,19 @@ reuse1v1() {  # issue 4: 1v1 at the authors' sample reuse, 256 transitions into 
 # 9M, 51,200 env steps/s, H100). Predicted: the chunk's time is mostly its update samples, which
 # stay 524,288 an iteration, so about 0.55x the env steps/s (about 7 minutes) and more success at
 # each 1M than the baseline's; whether 9M passes 82.5 % is the question
-local S="batch_size=8192 updates_per_iter=64 total_steps=${STEPS_1V1:-9000000} snapshot_every=80000 eval_every=1000000"
-ablate 1v1 shipped:1v0 num_envs=2048 "$S"
+ablate 1v1 shipped:1v0 num_envs=2048 "$UPD1V1 total_steps=${STEPS_1V1:-9000000}"
 }
 
+anneal() {  # issue 4: the reuse-256 1v1 run levels off at 71-73 % from 7M (forty-second session);
+# whether smaller steps late lift the plateau. Baselines, the same commands without anneal_lr:
+# reuse1v1 (H200, 2026-12-23: 71.1 % at 9M), the 12-23 curriculum's 1v1 (H100: 68.6 %) and 2v2
+# (H100: 46.1 %; seed 1 on an H200: 45.8 %). Predicted: below the baselines to about 4M (half the
+# rate at mid-run), above them from 7M, the plateau's 71-73 % passed in 1v1. About 6.5, 4 and 5
+# minutes (H200)
+ablate 1v1 shipped:1v0 "num_envs=2048 anneal_lr=true" "$UPD1V1 total_steps=${STEPS_1V1:-9000000}"
+ablate 1v1 shipped:1v0 anneal_lr=true "$SHAPE1V1 total_steps=${STEPS_1V1:-9000000}"
+ablate 2v2 shipped:1v1 "control_timestep=0.1 anneal_lr=true" "$SHAPE2V2 total_steps=${STEPS_2V2:-8000000}"
+}
 share1v1() {  # issue 4: 1v1 with three quarters of each batch from the 1v0 opponent's buffer
 # (es_share=0.75; the paper's ES: half), otherwise as the 2026-12-23 curriculum's 1v1 (68.6 % at 9M,
 # H100; es=false 17.9 %, so the shared part carries most of the learning), against shipped:1v0,
@@ -753,6 +767,7 @@ case "$PLAN" in
   seeds64) seeds64 ;;
   reuse2v2) reuse2v2 ;;
   reuse1v1) reuse1v1 ;;
+  anneal) anneal ;;
   share1v1) share1v1 ;;
   bf16train) bf16train ;;
   v1pair) v1pair ;;

@@ -99,6 +99,10 @@ class TrainConfig:
     lr_per_seed: tuple[float, ...] = ()
     """One learning rate per seed for its actor and critic, replacing actor_lr and critic_lr: a
     learning-rate sweep in one compiled program (num_seeds=3 lr_per_seed=1e-4,3e-4,1e-3)."""
+    anneal_lr: bool = False
+    """Decay every learning rate (actor_lr, critic_lr or lr_per_seed) linearly with the iteration,
+    from its full value at the first to 1/num_iters of it at the last, as CleanRL's anneal_lr: in
+    the compiled loop, from the runner's iteration count (a resumed run continues the schedule)."""
     gamma: float = TD3Config.gamma
     tau: float = TD3Config.tau
     """Soft target update rate, applied on policy-update steps."""

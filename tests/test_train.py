@@ -116,6 +116,7 @@ def _tensorboard_scalars(logdir: str) -> dict[str, list[tuple[int, float]]]:
     (["num_envs=4000000"], "num_envs=4000000 is not allowed: at most buffer_size=2000000"),
     (["snapshot_fraction=0"], "snapshot_fraction=0.0 is not allowed: in (0, 1]"),
     (["es=maybe"], "es='maybe' is not allowed: true or false"),
+    (["anneal_lr=1e-4"], "anneal_lr='1e-4' is not allowed: true or false"),
     (["lr_per_seed=-1e-4"], "lr_per_seed=(-0.0001,) is not allowed: non-negative numbers"),
     (["stage=1v1", "opponent=shipped:1v0@1"], "opponent='shipped:1v0@1': the index after @ must be an agent index below 1"),
     (["stage=1v1", f"opponent={ROOT}/configs"],
@@ -461,7 +462,8 @@ def test_seeds_train_side_by_side_independently():
     from mjx_soccer.training.loop import Trainer
 
     cfg = parse_overrides(["stage=1v0", "preset=smoke", "num_seeds=2", "random_steps=0", "learning_starts=0",
-                           "lr_per_seed=0,1e-3", "n_step=1"])  # keeps the one-step path covered
+                           "lr_per_seed=0,1e-3", "n_step=1",  # keeps the one-step path covered
+                           "anneal_lr=true"])
     trainer = Trainer(cfg)
     r = trainer.init(jax.random.PRNGKey(0))
     critic0 = [np.asarray(x) for x in jax.tree.leaves(r.learners.critic)]
@@ -477,7 +479,11 @@ def test_seeds_train_side_by_side_independently():
     assert np.asarray(r.buffers.size[:, :, 0]).tolist() == [[per_device] * 2] * trainer.num_devices
     obs = np.asarray(r.buffers.data.obs[0, :, 0, :per_device])
     assert not np.allclose(obs[0], obs[1]) and np.isfinite(float(m["critic_loss"]))
-    # lr_per_seed: seed 0 (learning rate 0) keeps its critics, seed 1 moves them.
+    # lr_per_seed: seed 0 (learning rate 0) keeps its critics, seed 1 moves them; anneal_lr: the
+    # last of the chunk's iterations 0, 1, 2 stepped at 1 - 2 / num_iters of each seed's rate.
+    assert cfg.num_iters == 100
+    for lr in trainer.agent.learning_rates(r.learners):
+        assert np.asarray(lr).tolist() == [[0.0], [pytest.approx(1e-3 * 0.98, rel=1e-6)]]
     critic1 = [np.asarray(x) for x in jax.tree.leaves(r.learners.critic)]
     assert all(np.array_equal(a[0], b[0]) for a, b in zip(critic0, critic1))
     assert all(not np.allclose(a[1], b[1]) for a, b in zip(critic0, critic1))

@@ -197,12 +197,19 @@ class Trainer:
             return env, jax.tree.map(lambda x: jnp.broadcast_to(x, (self.env.num_players,) + x.shape), buf)
 
         learners, k_run, k_env = jax.vmap(one)(seeds)  # k_env: [S, D]
-        if cfg.lr_per_seed:  # [S, 1]: seed s's rate for all its learners
-            lr = jnp.asarray(cfg.lr_per_seed, jnp.float32)[:, None]
-            learners = self.agent.with_learning_rates(learners, lr, lr)
+        if cfg.lr_per_seed:
+            learners = self.agent.with_learning_rates(learners, *self.base_learning_rates())
         env, buffers = vmap_matches(shard, 2)(jnp.swapaxes(k_env, 0, 1))  # [D, S, ...]
         return Runner(env=env, learners=learners, buffers=buffers, key=k_run,
                       iteration=jnp.zeros((), jnp.int32), returns=jnp.zeros((D, cfg.num_seeds, self.local_envs)))
+
+    def base_learning_rates(self):
+        """The (actor, critic) learning rates before any annealing: lr_per_seed as [S, 1] (seed s's
+        rate for all its learners), else actor_lr and critic_lr."""
+        if self.cfg.lr_per_seed:
+            lr = jnp.asarray(self.cfg.lr_per_seed, jnp.float32)[:, None]
+            return lr, lr
+        return self.cfg.actor_lr, self.cfg.critic_lr
 
     def shardings(self, runner: Runner) -> Runner:
         """NamedShardings of the runner's leaves on this trainer's mesh. Empty leaves (MJX's
@@ -350,6 +357,11 @@ class Trainer:
         per_player = jax.tree.map(lambda x: jnp.swapaxes(x, 1, 2), trans)  # [S, A, E, ...]
         buffers = jax.vmap(jax.vmap(replay.add))(runner.buffers, per_player)
         runner = runner.replace(env=env, buffers=buffers)
+        if cfg.anneal_lr:  # this iteration's rates: full at iteration 0, 1/num_iters of them at the last
+            frac = 1.0 - runner.iteration.astype(jnp.float32) / cfg.num_iters
+            actor_lr, critic_lr = self.base_learning_rates()
+            runner = runner.replace(learners=self.agent.with_learning_rates(runner.learners, actor_lr * frac,
+                                                                            critic_lr * frac))
         started = (runner.iteration + 1) * cfg.num_envs >= cfg.learning_starts
         zero = {"critic_loss": jnp.zeros(()), "actor_loss": jnp.zeros(()), "actor_steps": jnp.zeros(()),
                 "q": jnp.zeros(())}
