@@ -48,6 +48,10 @@
 #               and at 0.1 s. About 21 minutes; the order lets a cut lose the second seed only.
 #   reuse1v1    issue 4: 1v1 at the authors' sample reuse (2,048 matches, 64 x 8,192: 256 per env step)
 #               against shipped:1v0, 9M steps, no selection. About 8 minutes.
+#   ship1v1     issue 4 and 6: the curriculum's 1v1 stage at the authors' reuse of 256 (2,048 matches),
+#               2 seeds, against the shipped 1v0 agent, and its selection: the selected agent to ship
+#               (the forty-second session's one reuse-256 run, 71.1 % at 9M, beat shipped:1v1 in
+#               59.8 % of 1,000 CPU matches, 37.5 % the other way). About 10 minutes on an H200.
 #   anneal      issue 4: anneal_lr=true (the learning rates decay linearly to the last iteration)
 #               in 1v1 at reuse 256 (the forty-second session's reuse1v1: 71.1 % at 9M, flat from
 #               7M), in 1v1 at the curriculum's reuse 128 (68.6 %), and in 2v2 with HCT (46.1 / 45.8 %
@@ -440,6 +444,13 @@ reuse1v1() {  # issue 4: 1v1 at the authors' sample reuse, 256 transitions into 
 ablate 1v1 shipped:1v0 num_envs=2048 "$UPD1V1 total_steps=${STEPS_1V1:-9000000}"
 }
 
+ship1v1() {  # the curriculum's 1v1 stage as repro1v1's, at 2,048 matches (reuse 256), and its selection
+OPPONENT_1V0=${OPPONENT_1V0:-mjx_soccer/agents/shipped/1v0.msgpack}
+given 1v0 "$OPPONENT_1V0"
+step "curriculum 1v1 (2,048 matches, 64 x 8,192, 2 seeds, ${STEPS_1V1:-9000000} steps)"
+python3 -m mjx_soccer.curriculum root=/tmp/cur stages=1v1 num_envs=2048 $UPD1V1 total_steps=${STEPS_1V1:-9000000} \
+  num_seeds=2 $SEL 2>&1 | quiet >> "$J/curriculum.log"
+}
 anneal() {  # issue 4: the reuse-256 1v1 run levels off at 71-73 % from 7M (forty-second session);
 # whether smaller steps late lift the plateau. Baselines, the same commands without anneal_lr:
 # reuse1v1 (H200, 2026-12-23: 71.1 % at 9M), the 12-23 curriculum's 1v1 (H100: 68.6 %) and 2v2
@@ -768,6 +779,7 @@ case "$PLAN" in
   reuse2v2) reuse2v2 ;;
   reuse1v1) reuse1v1 ;;
   anneal) anneal ;;
+  ship1v1) ship1v1 ;;
   share1v1) share1v1 ;;
   bf16train) bf16train ;;
   v1pair) v1pair ;;
