@@ -491,11 +491,12 @@ def test_seeds_train_side_by_side_independently():
 
 def test_loop_updates_the_actor_every_policy_delay_updates():
     """In the compiled loop (learners and seeds batched), the delayed actor and target step runs
-    on every policy_delay-th critic update only, for all seeds at once."""
+    on every policy_delay-th critic update only, for all seeds at once (with anneal_lr, whose
+    rates here are actor_lr and critic_lr)."""
     from mjx_soccer.training.loop import Trainer
 
     cfg = parse_overrides(["stage=1v0", "preset=smoke", "num_seeds=2", "random_steps=0", "learning_starts=0",
-                           "updates_per_iter=1", "policy_delay=2"])
+                           "updates_per_iter=1", "policy_delay=2", "anneal_lr=true", "critic_lr=1e-3"])
     trainer = Trainer(cfg)
     r0 = trainer.init(jax.random.PRNGKey(1))
     snap = lambda r: [np.asarray(x) for x in jax.tree.leaves((r.learners.actor, r.learners.target_critic,
@@ -507,6 +508,9 @@ def test_loop_updates_the_actor_every_policy_delay_updates():
     after2 = snap(r2)
     n_actor = len(jax.tree.leaves((r0.learners.actor, r0.learners.target_critic)))
     assert np.asarray(r2.learners.step).tolist() == [[2], [2]]
+    lr_actor, lr_critic = trainer.agent.learning_rates(r2.learners)  # iteration 1 of 100 stepped at 0.99
+    assert np.asarray(lr_actor) == pytest.approx(np.full((2, 1), 3e-4 * 0.99), rel=1e-6)
+    assert np.asarray(lr_critic) == pytest.approx(np.full((2, 1), 1e-3 * 0.99), rel=1e-6)
     # Update 1: the critics move, the actor and the targets do not.
     assert all(np.array_equal(a, b) for a, b in zip(before[:n_actor], after1[:n_actor]))
     assert any(not np.allclose(a, b) for a, b in zip(before[n_actor:], after1[n_actor:]))
