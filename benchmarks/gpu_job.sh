@@ -56,6 +56,9 @@
 #               in 1v1 at reuse 256 (the forty-second session's reuse1v1: 71.1 % at 9M, flat from
 #               7M), in 1v1 at the curriculum's reuse 128 (68.6 %), and in 2v2 with HCT (46.1 / 45.8 %
 #               at 8M), against the shipped opponents. About 17 minutes on an H200.
+#   steps1v1    issue 4: 1v1 at reuse 256 in twice the gradient steps (2,048 matches, 128 x 4,096 against
+#               reuse1v1's 64 x 8,192; the authors: one 256-sample step per env step, 32 times ours),
+#               against shipped:1v0, 9M steps, no selection. About 10 minutes on an H200.
 #   share1v1    issue 4: 1v1 with es_share=0.75 (three quarters of each batch from the opponent's buffer)
 #               against shipped:1v0, 9M steps, no selection. About 5.5 minutes.
 #   repro2v2    the second half: 2v2 with HCT, 2 seeds, against OPPONENT_1V1 (repro1v1's selection) and
@@ -461,6 +464,14 @@ ablate 1v1 shipped:1v0 "num_envs=2048 anneal_lr=true" "$UPD1V1 total_steps=${STE
 ablate 1v1 shipped:1v0 anneal_lr=true "$SHAPE1V1 total_steps=${STEPS_1V1:-9000000}"
 ablate 2v2 shipped:1v1 "control_timestep=0.1 anneal_lr=true" "$SHAPE2V2 total_steps=${STEPS_2V2:-8000000}"
 }
+steps1v1() {  # issue 4: whether the reuse-256 run's plateau (71-73 % from 7M, forty-second session)
+# is the count of gradient steps: 281k steps of 8,192 in 9M env steps, where the authors took 9M
+# of 256. The same samples in 128 x 4,096 (562k steps). Predicted: about 0.6x reuse1v1's 29,100
+# env steps/s (the updates are bound by kernel launches: twice as many at half the size), and
+# more success per env step than reuse1v1 if the step count is what holds the plateau
+ablate 1v1 shipped:1v0 "num_envs=2048 batch_size=4096 updates_per_iter=128" \
+  "snapshot_every=80000 eval_every=1000000 total_steps=${STEPS_1V1:-9000000}"
+}
 share1v1() {  # issue 4: 1v1 with three quarters of each batch from the 1v0 opponent's buffer
 # (es_share=0.75; the paper's ES: half), otherwise as the 2026-12-23 curriculum's 1v1 (68.6 % at 9M,
 # H100; es=false 17.9 %, so the shared part carries most of the learning), against shipped:1v0,
@@ -780,6 +791,7 @@ case "$PLAN" in
   reuse1v1) reuse1v1 ;;
   anneal) anneal ;;
   ship1v1) ship1v1 ;;
+  steps1v1) steps1v1 ;;
   share1v1) share1v1 ;;
   bf16train) bf16train ;;
   v1pair) v1pair ;;
