@@ -54,8 +54,8 @@
 #               59.8 % of 1,000 CPU matches, 37.5 % the other way). About 10 minutes on an H200.
 #   anneal      issue 4: anneal_lr=true (the learning rates decay linearly to the last iteration)
 #               in 1v1 at reuse 256 (the forty-second session's reuse1v1: 71.1 % at 9M, flat from
-#               7M), in 1v1 at the curriculum's reuse 128 (68.6 %), and in 2v2 with HCT (46.1 / 45.8 %
-#               at 8M), against the shipped opponents. About 17 minutes on an H200.
+#               7M), in 2v2 with HCT (46.1 / 45.8 % at 8M), and in 1v1 at the curriculum's reuse 128
+#               (68.6 %), against the shipped opponents. About 17 minutes on an H200.
 #   steps1v1    issue 4: 1v1 at reuse 256 in twice the gradient steps (2,048 matches, 128 x 4,096 against
 #               reuse1v1's 64 x 8,192; the authors: one 256-sample step per env step, 32 times ours),
 #               against shipped:1v0, 9M steps, no selection. About 10 minutes on an H200.
@@ -458,11 +458,11 @@ anneal() {  # issue 4: the reuse-256 1v1 run levels off at 71-73 % from 7M (fort
 # whether smaller steps late lift the plateau. Baselines, the same commands without anneal_lr:
 # reuse1v1 (H200, 2026-12-23: 71.1 % at 9M), the 12-23 curriculum's 1v1 (H100: 68.6 %) and 2v2
 # (H100: 46.1 %; seed 1 on an H200: 45.8 %). Predicted: below the baselines to about 4M (half the
-# rate at mid-run), above them from 7M, the plateau's 71-73 % passed in 1v1. About 6.5, 4 and 5
-# minutes (H200)
+# rate at mid-run), above them from 7M, the plateau's 71-73 % passed in 1v1. About 6.5, 5 and 4
+# minutes (H200), in the order of what they say: a cut loses reuse 128 first
 ablate 1v1 shipped:1v0 "num_envs=2048 anneal_lr=true" "$UPD1V1 total_steps=${STEPS_1V1:-9000000}"
-ablate 1v1 shipped:1v0 anneal_lr=true "$SHAPE1V1 total_steps=${STEPS_1V1:-9000000}"
 ablate 2v2 shipped:1v1 "control_timestep=0.1 anneal_lr=true" "$SHAPE2V2 total_steps=${STEPS_2V2:-8000000}"
+ablate 1v1 shipped:1v0 anneal_lr=true "$SHAPE1V1 total_steps=${STEPS_1V1:-9000000}"
 }
 steps1v1() {  # issue 4: whether the reuse-256 run's plateau (71-73 % from 7M, forty-second session)
 # is the count of gradient steps: 281k steps of 8,192 in 9M env steps, where the authors took 9M
