@@ -462,8 +462,7 @@ def test_seeds_train_side_by_side_independently():
     from mjx_soccer.training.loop import Trainer
 
     cfg = parse_overrides(["stage=1v0", "preset=smoke", "num_seeds=2", "random_steps=0", "learning_starts=0",
-                           "lr_per_seed=0,1e-3", "n_step=1",  # keeps the one-step path covered
-                           "anneal_lr=true"])
+                           "lr_per_seed=0,1e-3", "n_step=1"])  # keeps the one-step path covered
     trainer = Trainer(cfg)
     r = trainer.init(jax.random.PRNGKey(0))
     critic0 = [np.asarray(x) for x in jax.tree.leaves(r.learners.critic)]
@@ -479,11 +478,10 @@ def test_seeds_train_side_by_side_independently():
     assert np.asarray(r.buffers.size[:, :, 0]).tolist() == [[per_device] * 2] * trainer.num_devices
     obs = np.asarray(r.buffers.data.obs[0, :, 0, :per_device])
     assert not np.allclose(obs[0], obs[1]) and np.isfinite(float(m["critic_loss"]))
-    # lr_per_seed: seed 0 (learning rate 0) keeps its critics, seed 1 moves them; anneal_lr: the
-    # last of the chunk's iterations 0, 1, 2 stepped at 1 - 2 / num_iters of each seed's rate.
-    assert cfg.num_iters == 100
+    # lr_per_seed: seed 0 (learning rate 0) keeps its critics, seed 1 moves them; without
+    # anneal_lr (the default) the rates stay as set.
     for lr in trainer.agent.learning_rates(r.learners):
-        assert np.asarray(lr).tolist() == [[0.0], [pytest.approx(1e-3 * 0.98, rel=1e-6)]]
+        assert np.asarray(lr).tolist() == [[0.0], [np.float32(1e-3)]]
     critic1 = [np.asarray(x) for x in jax.tree.leaves(r.learners.critic)]
     assert all(np.array_equal(a[0], b[0]) for a, b in zip(critic0, critic1))
     assert all(not np.allclose(a[1], b[1]) for a, b in zip(critic0, critic1))
@@ -491,12 +489,11 @@ def test_seeds_train_side_by_side_independently():
 
 def test_loop_updates_the_actor_every_policy_delay_updates():
     """In the compiled loop (learners and seeds batched), the delayed actor and target step runs
-    on every policy_delay-th critic update only, for all seeds at once (with anneal_lr, whose
-    rates here are actor_lr and critic_lr)."""
+    on every policy_delay-th critic update only, for all seeds at once."""
     from mjx_soccer.training.loop import Trainer
 
     cfg = parse_overrides(["stage=1v0", "preset=smoke", "num_seeds=2", "random_steps=0", "learning_starts=0",
-                           "updates_per_iter=1", "policy_delay=2", "anneal_lr=true", "critic_lr=1e-3"])
+                           "updates_per_iter=1", "policy_delay=2", "critic_lr=1e-3"])
     trainer = Trainer(cfg)
     r0 = trainer.init(jax.random.PRNGKey(1))
     snap = lambda r: [np.asarray(x) for x in jax.tree.leaves((r.learners.actor, r.learners.target_critic,
@@ -508,9 +505,6 @@ def test_loop_updates_the_actor_every_policy_delay_updates():
     after2 = snap(r2)
     n_actor = len(jax.tree.leaves((r0.learners.actor, r0.learners.target_critic)))
     assert np.asarray(r2.learners.step).tolist() == [[2], [2]]
-    lr_actor, lr_critic = trainer.agent.learning_rates(r2.learners)  # iteration 1 of 100 stepped at 0.99
-    assert np.asarray(lr_actor) == pytest.approx(np.full((2, 1), 3e-4 * 0.99), rel=1e-6)
-    assert np.asarray(lr_critic) == pytest.approx(np.full((2, 1), 1e-3 * 0.99), rel=1e-6)
     # Update 1: the critics move, the actor and the targets do not.
     assert all(np.array_equal(a, b) for a, b in zip(before[:n_actor], after1[:n_actor]))
     assert any(not np.allclose(a, b) for a, b in zip(before[n_actor:], after1[n_actor:]))
@@ -519,6 +513,29 @@ def test_loop_updates_the_actor_every_policy_delay_updates():
     for a, b in zip(after1[:n_actor], after2[:n_actor]):
         assert all(not np.allclose(a[s], b[s]) for s in range(2))
     assert float(m2["actor_loss"]) != 0.0
+
+
+def test_anneal_lr_steps_each_iteration_at_its_rate():
+    """anneal_lr over a run of two iterations: the first updates at the full rates, the second at
+    half of them, before its updates. The same two iterations without annealing, the rates halved
+    by hand between them, give the same learners."""
+    from mjx_soccer.agents.td3 import TD3
+    from mjx_soccer.training.loop import Trainer
+
+    args = ["stage=1v0", "preset=smoke", "random_steps=0", "learning_starts=0", "updates_per_iter=2",
+            "critic_lr=1e-3", "total_steps=16"]  # 8 matches: num_iters=2
+    annealed, plain = Trainer(parse_overrides(args + ["anneal_lr=true"])), Trainer(parse_overrides(args))
+    r0 = annealed.init(jax.random.PRNGKey(2))
+    a1, _ = annealed.step(r0, None)
+    assert [np.asarray(x).tolist() for x in TD3.learning_rates(a1.learners)] == [[[np.float32(3e-4)]], [[np.float32(1e-3)]]]
+    a2, _ = annealed.step(a1, None)
+    assert [np.asarray(x).tolist() for x in TD3.learning_rates(a2.learners)] == [[[np.float32(1.5e-4)]], [[np.float32(5e-4)]]]
+    p1, _ = plain.step(r0, None)
+    p2, _ = plain.step(p1.replace(learners=TD3.with_learning_rates(p1.learners, 1.5e-4, 5e-4)), None)
+    for a, b in zip(jax.tree.leaves((a2.learners.actor, a2.learners.critic)), jax.tree.leaves((p2.learners.actor, p2.learners.critic))):
+        np.testing.assert_allclose(np.asarray(a), np.asarray(b), rtol=1e-5, atol=1e-7)
+    moved = [not np.allclose(a, b) for a, b in zip(jax.tree.leaves(a1.learners.critic), jax.tree.leaves(a2.learners.critic))]
+    assert any(moved)  # the second iteration's updates ran
 
 
 def test_stagger_starts_spreads_the_first_time_limits_and_keeps_the_kick_offs():
