@@ -493,7 +493,7 @@ def test_loop_updates_the_actor_every_policy_delay_updates():
     from mjx_soccer.training.loop import Trainer
 
     cfg = parse_overrides(["stage=1v0", "preset=smoke", "num_seeds=2", "random_steps=0", "learning_starts=0",
-                           "updates_per_iter=1", "policy_delay=2", "critic_lr=1e-3"])
+                           "updates_per_iter=1", "policy_delay=2"])
     trainer = Trainer(cfg)
     r0 = trainer.init(jax.random.PRNGKey(1))
     snap = lambda r: [np.asarray(x) for x in jax.tree.leaves((r.learners.actor, r.learners.target_critic,
