@@ -155,10 +155,11 @@ export PYTHONPATH=/tmp/site:$PWD PYTHONUNBUFFERED=1
 step() { echo "[$(date +%T)] $*" >> "$J/steps.log"; }
 quiet() { grep -v -e "Failed to import warp" -e "Failed to import mujoco_warp" -e "^$" ; }  # MJX's notes on MuJoCo Warp
 SEL="task_episodes=1000 payoff_episodes=500 max_finalists=4 slots=32768"  # every plan's selections
-UPD1V1="batch_size=8192 updates_per_iter=64 snapshot_every=80000 eval_every=1000000"  # and 4,096 matches: the
+CADENCE="snapshot_every=80000 eval_every=1000000"  # the runs' snapshots and evaluations (every stage)
+UPD1V1="batch_size=8192 updates_per_iter=64 $CADENCE"  # and 4,096 matches: the
 SHAPE1V1="num_envs=4096 $UPD1V1"  # 2026-12-23 curriculum's 1v1 stage (the baseline of repro1v1, ablate1v1
 # and share1v1), total_steps apart; UPD1V1 alone for plans of other match counts (the CLI refuses a key twice)
-SHAPE2V2="num_envs=4096 batch_size=8192 updates_per_iter=32 snapshot_every=80000 eval_every=1000000"  # its
+SHAPE2V2="num_envs=4096 batch_size=8192 updates_per_iter=32 $CADENCE"  # its
 # 2v2 stage (repro2v2's and ablate2v2's baseline; trained at 0.1 s), total_steps apart
 TR0="python3 -m mjx_soccer.train eval_every=2000000 snapshot_every=80000 num_envs=4096"  # the long runs' settings
 TR="$TR0 batch_size=8192"  # target2v2, target1v1, twoseeds1v1, startup; fast1v1 gives $TR0 its own batch size
@@ -170,7 +171,7 @@ python3 benchmarks/train_sps.py --stages 1v1 --num-envs 4096 --batch-size 8192 -
 }
 
 curriculum() {
-CUR="python3 -m mjx_soccer.curriculum root=/tmp/cur snapshot_every=80000 eval_every=1000000 $SEL"
+CUR="python3 -m mjx_soccer.curriculum root=/tmp/cur $CADENCE $SEL"
 step "curriculum 1v0 (defaults: 1,024 matches, 64 x 4,096, 8M steps)"
 $CUR stages=1v0 2>&1 | quiet >> "$J/curriculum.log"
 step "curriculum 1v1 (4,096 matches, 64 x 8,192, 9M steps)"
@@ -470,7 +471,7 @@ steps1v1() {  # issue 4: whether the reuse-256 run's plateau (71-73 % from 7M, f
 # env steps/s (the updates are bound by kernel launches: twice as many at half the size), and
 # more success per env step than reuse1v1 if the step count is what holds the plateau
 ablate 1v1 shipped:1v0 "num_envs=2048 batch_size=4096 updates_per_iter=128" \
-  "snapshot_every=80000 eval_every=1000000 total_steps=${STEPS_1V1:-9000000}"
+  "$CADENCE total_steps=${STEPS_1V1:-9000000}"
 }
 share1v1() {  # issue 4: 1v1 with three quarters of each batch from the 1v0 opponent's buffer
 # (es_share=0.75; the paper's ES: half), otherwise as the 2026-12-23 curriculum's 1v1 (68.6 % at 9M,
@@ -689,7 +690,7 @@ step "train_profile: 1v0 with 4 seeds, 1v0 with bf16 matmuls, 1v1 4096 x 8192 x 
 rm -rf /tmp/trace_1v1
 }
 
-T1="python3 -m mjx_soccer.train stage=1v0 eval_every=1000000 snapshot_every=80000"
+T1="python3 -m mjx_soccer.train stage=1v0 $CADENCE"
 learn256() {  # issue 3's 10-minute question at the 3e-4 default, reuse 256
 step "1v0 defaults (reuse 256), 3 seeds, 5M steps"
 $T1 num_seeds=3 total_steps=5000000 run_dir=/tmp/cur/r256 2>&1 | quiet >> "$J/curriculum.log"
