@@ -49,13 +49,12 @@
 #   reuse1v1    issue 4: 1v1 at the authors' sample reuse (2,048 matches, 64 x 8,192: 256 per env step)
 #               against shipped:1v0, 9M steps, no selection. About 8 minutes.
 #   ship1v1     issue 4 and 6: the curriculum's 1v1 stage at the authors' reuse of 256 (2,048 matches),
-#               2 seeds, against the shipped 1v0 agent, and its selection: the selected agent to ship
-#               (the forty-second session's one reuse-256 run, 71.1 % at 9M, beat shipped:1v1 in
-#               59.8 % of 1,000 CPU matches, 37.5 % the other way). About 10 minutes on an H200.
+#               2 seeds, against the shipped 1v0 agent, and its selection. Ran 2026-12-23 (forty-third
+#               session, H200, 14.1 minutes): its selected team is shipped:1v1 since.
 #   anneal      issue 4: anneal_lr=true (the learning rates decay linearly to the last iteration)
-#               in 1v1 at reuse 256 (the forty-second session's reuse1v1: 71.1 % at 9M, flat from
-#               7M), in 2v2 with HCT (46.1 / 45.8 % at 8M), and in 1v1 at the curriculum's reuse 128
-#               (68.6 %), against the shipped opponents. About 17 minutes on an H200.
+#               in 2v2 with HCT against OLD1V1 (46.1 / 45.8 % at 8M) and in 1v1 at the curriculum's
+#               reuse 128 against shipped:1v0 (68.6 %). About 10 minutes on an H200. (Its 1v1 run
+#               at reuse 256, 67.5 % at 9M, ran in the forty-third session, as did 2v2 to 6.1M.)
 #   steps1v1    issue 4: 1v1 at reuse 256 in twice the gradient steps (2,048 matches, 128 x 4,096 against
 #               reuse1v1's 64 x 8,192; the authors: one 256-sample step per env step, 32 times ours),
 #               against shipped:1v0, 9M steps, no selection. About 10 minutes on an H200.
@@ -155,6 +154,9 @@ export PYTHONPATH=/tmp/site:$PWD PYTHONUNBUFFERED=1
 step() { echo "[$(date +%T)] $*" >> "$J/steps.log"; }
 quiet() { grep -v -e "Failed to import warp" -e "Failed to import mujoco_warp" -e "^$" ; }  # MJX's notes on MuJoCo Warp
 SEL="task_episodes=1000 payoff_episodes=500 max_finalists=4 slots=32768"  # every plan's selections
+# the 1v1 agent shipped until the forty-third session (the 2026-12-23 curriculum's 1v1 selection,
+# seed0@7819264): the opponent of the 2v2 baselines that plans ablate2v2 and anneal compare with
+OLD1V1=benchmarks/results/2026-12-23-h100-repro/1v1/selected.msgpack
 CADENCE="snapshot_every=80000 eval_every=1000000"  # the runs' snapshots and evaluations (every stage)
 UPD1V1="batch_size=8192 updates_per_iter=64 $CADENCE"  # and 4,096 matches: the
 SHAPE1V1="num_envs=4096 $UPD1V1"  # 2026-12-23 curriculum's 1v1 stage (the baseline of repro1v1, ablate1v1
@@ -295,14 +297,14 @@ python3 -m mjx_soccer.train stage=$1 opponent=$2 $3 $4 run_dir=/tmp/cur/$1_${3//
 }
 
 ablate2v2() {  # issue 6's 2v2 HCT ablation for a session with under 25 minutes of device time, against
-# shipped:1v1 (the 2026-12-23 curriculum's 1v1 selection) in the shape of that curriculum's 2v2
+# OLD1V1 (the 2026-12-23 curriculum's 1v1 selection) in the shape of that curriculum's 2v2
 # stage, which is the baseline (HCT: trained at 0.1 s; seed 0; 46.1 % at 8M, RESULTS.md
 # thirty-eighth session): first the same at 0.05 s, then a second seed of both (seed=1). About
 # 7 minutes a run (H100: the baseline's commands took 419 s to train)
 local S="$SHAPE2V2 total_steps=${STEPS_2V2:-8000000}"
-ablate 2v2 shipped:1v1 control_timestep=0.05 "$S"
-ablate 2v2 shipped:1v1 "control_timestep=0.05 seed=1" "$S"
-ablate 2v2 shipped:1v1 "control_timestep=0.1 seed=1" "$S"
+ablate 2v2 $OLD1V1 control_timestep=0.05 "$S"
+ablate 2v2 $OLD1V1 "control_timestep=0.05 seed=1" "$S"
+ablate 2v2 $OLD1V1 "control_timestep=0.1 seed=1" "$S"
 }
 
 ablations() {  # issue 6's ablations, each stage against the shipped opponents (a bare machine has no
@@ -455,14 +457,13 @@ step "curriculum 1v1 (2,048 matches, 64 x 8,192, 2 seeds, ${STEPS_1V1:-9000000} 
 python3 -m mjx_soccer.curriculum root=/tmp/cur stages=1v1 num_envs=2048 $UPD1V1 total_steps=${STEPS_1V1:-9000000} \
   num_seeds=2 $SEL 2>&1 | quiet >> "$J/curriculum.log"
 }
-anneal() {  # issue 4: the reuse-256 1v1 run levels off at 71-73 % from 7M (forty-second session);
-# whether smaller steps late lift the plateau. Baselines, the same commands without anneal_lr:
-# reuse1v1 (H200, 2026-12-23: 71.1 % at 9M), the 12-23 curriculum's 1v1 (H100: 68.6 %) and 2v2
-# (H100: 46.1 %; seed 1 on an H200: 45.8 %). Predicted: below the baselines to about 4M (half the
-# rate at mid-run), above them from 7M, the plateau's 71-73 % passed in 1v1. About 6.5, 5 and 4
-# minutes (H200), in the order of what they say: a cut loses reuse 128 first
-ablate 1v1 shipped:1v0 "num_envs=2048 anneal_lr=true" "$UPD1V1 total_steps=${STEPS_1V1:-9000000}"
-ablate 2v2 shipped:1v1 "control_timestep=0.1 anneal_lr=true" "$SHAPE2V2 total_steps=${STEPS_2V2:-8000000}"
+anneal() {  # issue 4: the reuse-256 1v1 run levels off at 71-75 % from 7M; whether smaller steps
+# late lift the plateau. At reuse 256 they did not (forty-third session, H200: 67.5 % at 9M, the
+# same run without: 70.9-74.4 %); 2v2 was cut at 6.1M (38.9 %). Baselines, the same commands
+# without anneal_lr: the 12-23 curriculum's 2v2 (H100: 46.1 %; seed 1 on an H200: 45.8 %; both
+# against OLD1V1) and 1v1 (H100: 68.6 %). Predicted: below the baselines to about 4M (half the
+# rate at mid-run; so it was in 2v2), above them from 7M. About 5 and 4 minutes (H200)
+ablate 2v2 $OLD1V1 "control_timestep=0.1 anneal_lr=true" "$SHAPE2V2 total_steps=${STEPS_2V2:-8000000}"
 ablate 1v1 shipped:1v0 anneal_lr=true "$SHAPE1V1 total_steps=${STEPS_1V1:-9000000}"
 }
 steps1v1() {  # issue 4: whether the reuse-256 run's plateau (71-73 % from 7M, forty-second session)

@@ -234,7 +234,7 @@ def test_evaluate_writes_payoffs_ratings_and_metrics(curriculum_run, tmp_path):
     (curriculum.main, ["stages=1v0,1v0"], "stages='1v0,1v0' is not allowed"),
     (curriculum.main, ["root=" + __file__, "preset=smoke"], "a file stands where a folder goes"),
     (evaluate.main, ["shipped:1v1", "format=1v1", "format=2v2"], "format is given twice"),
-    (evaluate.main, ["shipped:1v1"], "give 1 competitor (shipped:1v1): a payoff needs at least two"),
+    (evaluate.main, ["shipped:1v1@0"], "give 1 competitor (shipped:1v1@0): a payoff needs at least two"),
     (curriculum.main, ["distributed=true"], "distributed= is not allowed in the curriculum, which runs on one host"),
     (curriculum.main, ["2v2.distributed=true"], "2v2.distributed= is not allowed in the curriculum"),
     (curriculum.main, ["root=", "preset=smoke"], "root='' is not allowed: a folder for the stages' run directories"),
@@ -271,19 +271,21 @@ def test_evaluate_counts_a_source_s_copies_of_one_agent_once(tmp_path):
     once (in 2v2 it plays both positions); two agents of one name but other parameters stay two."""
     from mjx_soccer.agents import policy
 
-    params, net, meta, names = policy.load_spec("shipped:1v1")
+    params, net, meta, names = policy.load_spec("shipped:1v1@0")
     twice, other = str(tmp_path / "twice.msgpack"), str(tmp_path / "other.msgpack")
     policy.save_agents(twice, jax.tree.map(lambda x: jnp.concatenate([x, x]), params), net, names * 2, meta)
     policy.save_agents(other, jax.tree.map(lambda x: jnp.concatenate([x, x + 1]), params), net, names * 2, meta)
     cfg = evaluate.EvaluateConfig()
+    team = policy.load_spec("shipped:1v1")[3]  # the shipped 1v1 team: two agents of other names
     got, _, agents, teams, team_names, _ = evaluate.population([twice, other, "shipped:1v1"], cfg)
-    assert agents == ["twice.msgpack", f"other.msgpack@0:{names[0]}", f"other.msgpack@1:{names[0]}", "shipped:1v1"]
-    assert teams == [(0,), (1,), (2,), (3,)] and jax.tree.leaves(got)[0].shape[0] == 4
+    assert agents == ["twice.msgpack", f"other.msgpack@0:{names[0]}", f"other.msgpack@1:{names[0]}",
+                      f"shipped:1v1:{team[0]}", f"shipped:1v1:{team[1]}"]
+    assert teams == [(0,), (1,), (2,), (3,), (4,)] and jax.tree.leaves(got)[0].shape[0] == 5
     for x, y in zip(jax.tree.leaves(got), jax.tree.leaves(params)):
         np.testing.assert_array_equal(np.asarray(x[0]), np.asarray(y[0]))
         np.testing.assert_array_equal(np.asarray(x[2]), np.asarray(y[0]) + 1)
     _, _, _, teams, team_names, _ = evaluate.population([twice, "shipped:1v1"], dataclasses.replace(cfg, format="2v2"))
-    assert teams == [(0, 0), (1, 1)] and team_names == ["twice.msgpackx2", "shipped:1v1x2"]
+    assert teams == [(0, 0), (1, 2)] and team_names == ["twice.msgpackx2", f"shipped:1v1:{team[0]}+shipped:1v1:{team[1]}"]
 
 
 def test_evaluate_names_every_competitor_once():
@@ -338,14 +340,14 @@ def test_shipped_agents_are_the_default_opponents():
         assert cfg.opponent == f"shipped:{prev}"
         params, net, names, features = load_opponents(cfg)
         assert jax.tree.leaves(params)[0].shape[0] == away and len(names) == away
-        assert names[0] == manifest[prev]["selected"].split("+")[0]
+        assert "+".join(dict.fromkeys(names)) == manifest[prev]["selected"]  # a team of two agents or one twice
         assert net.n_opponents == away - 1 and net.n_teammates == 0 and features == "authors"
 
 
 @pytest.mark.slow
 def test_shipped_agents_evaluate_without_training(tmp_path):
     out = tmp_path / "eval"
-    assert evaluate.main(["shipped:1v1", "shipped:1v1@0", "episodes=2", "slots=8", f"out={out}",
+    assert evaluate.main(["shipped:1v1@0", "shipped:1v1@1", "episodes=2", "slots=8", f"out={out}",
                           "physics_timestep=1/120"]) == 0  # in the coarser arena that passes parity
     rep = json.loads((out / "payoff.json").read_text())
     assert np.array(rep["payoff"]).shape == (2, 2) and rep["competitors"][0].startswith("shipped:1v1")
@@ -388,7 +390,7 @@ def test_evaluate_plays_2v2_teams_of_both_observations_against_a_1v1_opponent(tm
     assert evaluate.main(["shipped:2v2", other, "format=2v2", "opponent=shipped:1v1", "episodes=2", "slots=4",
                           f"out={out}"]) == 0
     rep = _task_rows(out)
-    assert rep["features"] == ["authors", "v1"] and rep["opponent"]["names"] == load_spec("shipped:1v1")[3] * 2
+    assert rep["features"] == ["authors", "v1"] and rep["opponent"]["names"] == load_spec("shipped:1v1")[3]  # its two agents
     assert rep["arenas"] == [{"features": "authors", "away_features": None},
                              {"features": "v1", "away_features": "authors"}]
 
