@@ -43,7 +43,7 @@
 #               es=false and reward=sparse in the same shape. About 23 minutes.
 #   ablate1v1   1v1's es=false and reward=sparse, one seed each, against shipped:1v0, in the shape of
 #               the 2026-12-23 curriculum's 1v1 (the baseline). About 11 minutes.
-#   ablate2v2   2v2's HCT ablation against shipped:1v1 in the shape of the 2026-12-23 curriculum's
+#   ablate2v2   2v2's HCT ablation against OLD1V1 in the shape of the 2026-12-23 curriculum's
 #               2v2 (HCT, seed 0: the baseline): control_timestep=0.05 seed 0, then seed 1 at 0.05
 #               and at 0.1 s. About 21 minutes; the order lets a cut lose the second seed only.
 #   reuse1v1    issue 4: 1v1 at the authors' sample reuse (2,048 matches, 64 x 8,192: 256 per env step)
@@ -63,7 +63,7 @@
 #   repro2v2    the second half: 2v2 with HCT, 2 seeds, against OPPONENT_1V1 (repro1v1's selection) and
 #               its selection, then the same without HCT (0.05 s). About 26 minutes. (Its first
 #               half's selection, 2026-12-23, H200, came from `repro` with SEEDS_1V1=2 SEEDS_2V2=2;
-#               ablate2v2 measures HCT against shipped:1v1 without it.)
+#               ablate2v2 measures HCT against OLD1V1 without it.)
 #   levers_repro  the training chunk as built, with unroll_solver=true and with flat_optimizer=false
 #               (`levers`), then `repro` with those of them that ran more than 3 % faster. Its
 #               two calls (2026-12-14, H100) ran the levers, 1v0 (one seed then) and 0.8M of 1v1.
@@ -155,7 +155,8 @@ step() { echo "[$(date +%T)] $*" >> "$J/steps.log"; }
 quiet() { grep -v -e "Failed to import warp" -e "Failed to import mujoco_warp" -e "^$" ; }  # MJX's notes on MuJoCo Warp
 SEL="task_episodes=1000 payoff_episodes=500 max_finalists=4 slots=32768"  # every plan's selections
 # the 1v1 agent shipped until the forty-third session (the 2026-12-23 curriculum's 1v1 selection,
-# seed0@7819264): the opponent of the 2v2 baselines that plans ablate2v2 and anneal compare with
+# seed0@7819264): the opponent of the 2v2 baselines that plans ablate2v2 and anneal compare with,
+# and the payoff plans' pool
 OLD1V1=benchmarks/results/2026-12-23-h100-repro/1v1/selected.msgpack
 CADENCE="snapshot_every=80000 eval_every=1000000"  # the runs' snapshots and evaluations (every stage)
 UPD1V1="batch_size=8192 updates_per_iter=64 $CADENCE"  # and 4,096 matches: the
@@ -591,9 +592,10 @@ done
 }
 
 payoff_pool() {  # prints the payoff plans' pool: target1v1's snapshots when that run is here, else a
-  # folder of 16 copies of the shipped 1v1 agent (payoff_sps spreads 16 agents over its one file)
+  # folder of 16 copies of OLD1V1, the shipped 1v1 agent of the earlier timings (payoff_sps spreads
+  # 16 agents over its one file; today's shipped:1v1 holds a team of two)
 local pool=/tmp/cur/1v1/snapshots
-ls $pool/*.msgpack > /dev/null 2>&1 || { pool=$J/pool1v1; mkdir -p $pool; cp mjx_soccer/agents/shipped/1v1.msgpack $pool/; }
+ls $pool/*.msgpack > /dev/null 2>&1 || { pool=$J/pool1v1; mkdir -p $pool; cp $OLD1V1 $pool/1v1.msgpack; }
 echo $pool
 }
 
