@@ -53,8 +53,8 @@
 #               session, H200, 14.1 minutes): its selected team is shipped:1v1 since.
 #   anneal      issue 4: anneal_lr=true (the learning rates decay linearly to the last iteration)
 #               in 2v2 with HCT against OLD1V1 (46.1 / 45.8 % at 8M) and in 1v1 at the curriculum's
-#               reuse 128 against shipped:1v0 (68.6 %). About 10 minutes on an H200. (Its 1v1 run
-#               at reuse 256, 67.5 % at 9M, ran in the forty-third session, as did 2v2 to 6.1M.)
+#               reuse 128 against shipped:1v0 (68.6 %). About 9 minutes on an H200. (Its 1v1 run
+#               at reuse 256, 67.5 % at 9M, ran in the forty-third session, as did 2v2 to 6.55M.)
 #   steps1v1    issue 4: 1v1 at reuse 256 in twice the gradient steps (2,048 matches, 128 x 4,096 against
 #               reuse1v1's 64 x 8,192; the authors: one 256-sample step per env step, 32 times ours),
 #               against shipped:1v0, 9M steps, no selection. About 10 minutes on an H200.
@@ -460,14 +460,14 @@ python3 -m mjx_soccer.curriculum root=/tmp/cur stages=1v1 num_envs=2048 $UPD1V1 
 }
 anneal() {  # issue 4: the reuse-256 1v1 run levels off at 71-75 % from 7M; whether smaller steps
 # late lift the plateau. At reuse 256 they did not (forty-third session, H200: 67.5 % at 9M, the
-# same run without: 70.9-74.4 %); 2v2 was cut at 6.1M (38.9 %). Baselines, the same commands
+# same run without: 70.9-74.4 %); 2v2 was cut at 6.55M (38.9 % at 6.1M). Baselines, the same commands
 # without anneal_lr: the 12-23 curriculum's 2v2 (H100: 46.1 %; seed 1 on an H200: 45.8 %; both
 # against OLD1V1) and 1v1 (H100: 68.6 %). Predicted: below the baselines to about 4M (half the
-# rate at mid-run; so it was in 2v2), above them from 7M. About 5 and 4 minutes (H200)
+# rate at mid-run; so it mostly was in 2v2 to 6.1M), above them from 7M. About 5 and 4 minutes (H200)
 ablate 2v2 $OLD1V1 "control_timestep=0.1 anneal_lr=true" "$SHAPE2V2 total_steps=${STEPS_2V2:-8000000}"
 ablate 1v1 shipped:1v0 anneal_lr=true "$SHAPE1V1 total_steps=${STEPS_1V1:-9000000}"
 }
-steps1v1() {  # issue 4: whether the reuse-256 run's plateau (71-73 % from 7M, forty-second session)
+steps1v1() {  # issue 4: whether the reuse-256 runs' plateau (70.9-74.4 % at 9M in three runs, 2026-12-23)
 # is the count of gradient steps: 281k steps of 8,192 in 9M env steps, where the authors took 9M
 # of 256. The same samples in 128 x 4,096 (562k steps). Predicted: about 0.6x reuse1v1's 29,100
 # env steps/s (the updates are bound by kernel launches: twice as many at half the size), and

@@ -206,7 +206,7 @@ def test_payoff_sps_names_a_pool_file_that_is_not_a_policy(tmp_path, capsys):
 
 def test_payoff_sps_plays_a_pool_on_its_own_observation(tmp_path, capsys):
     """The pool's agents play on the features they were trained with (here: a copy of the shipped
-    1v1 agent marked v1, not the default); a pool of agents of both observations is refused in one line."""
+    1v1 team marked v1, not the default); a pool of agents of both observations is refused in one line."""
     from types import SimpleNamespace
 
     from mjx_soccer.agents import policy
