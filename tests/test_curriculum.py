@@ -372,7 +372,7 @@ def test_evaluate_plays_each_competitor_against_a_frozen_opponent(tmp_path):
     frozen agent, which has another architecture (here a 1v0 network in 1v1), as train's evaluations
     do."""
     out = tmp_path / "task"
-    assert evaluate.main(["shipped:1v1", "shipped:1v1@0", "opponent=shipped:1v0", "episodes=2", "slots=4",
+    assert evaluate.main(["shipped:1v1@0", "shipped:1v1@1", "opponent=shipped:1v0", "episodes=2", "slots=4",
                           f"out={out}"]) == 0
     rep = _task_rows(out)
     assert rep["opponent"] == {"spec": "shipped:1v0", "names": load_spec("shipped:1v0")[3], "features": "authors"}
