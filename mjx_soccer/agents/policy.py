@@ -186,8 +186,9 @@ def load_team(spec: str, size: int) -> Team:
         return Team(params, net, names, features)
     if n == 1:
         return Team(jax.tree.map(lambda x: jnp.repeat(x, size, axis=0), params), net, names * size, features)
-    raise ValueError(f"{spec!r} holds {n} agents ({', '.join(names)}): this stage needs {size}; "
-                     f"pick one with @INDEX")
+    either = "" if size == 1 else " (or one, who plays every position)"
+    raise ValueError(f"{spec!r} holds {n} agents ({', '.join(names)}): a side of this match format "
+                     f"plays {size}{either}; pick one with @INDEX")
 
 
 def load_playing_team(spec: str, size: int, n_opponents: int) -> Team:
