@@ -480,8 +480,11 @@ lr1v1() {  # issue 4: whether the reuse-256 runs' plateau (70.9-74.4 % at 9M in 
 # scaling of the paper's 1e-4 at 256 gives 4e-4 there, 5.7e-4 at the runs' 8,192) and carried to
 # 1v1 by analogy, never measured there. Two seeds in one program, lr_per_seed=6e-4,1e-3 (actor and
 # critic), otherwise reuse1v1's run. Predicted: 34,580 env steps/s over both (ship1v1's two seeds),
-# 9M each in about 9 minutes; more success per env step than 3e-4 if the rate holds the plateau
-ablate 1v1 shipped:1v0 "num_seeds=2 lr_per_seed=6e-4,1e-3" "num_envs=2048 $UPD1V1 total_steps=${STEPS_1V1:-9000000}"
+# 9M each in about 9 minutes; more success per env step than 3e-4 if the rate holds the plateau.
+# LR1V1 (a comma list, one seed per rate) varies it: LR1V1=6e-4 is one seed (about 5.5 minutes)
+local lrs=${LR1V1:-6e-4,1e-3}
+local commas=${lrs//[^,]/}
+ablate 1v1 shipped:1v0 "num_seeds=$((${#commas} + 1)) lr_per_seed=$lrs" "num_envs=2048 $UPD1V1 total_steps=${STEPS_1V1:-9000000}"
 }
 share1v1() {  # issue 4: 1v1 with three quarters of each batch from the 1v0 opponent's buffer
 # (es_share=0.75; the paper's ES: half), otherwise as the 2026-12-23 curriculum's 1v1 (68.6 % at 9M,
