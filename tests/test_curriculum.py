@@ -288,6 +288,28 @@ def test_evaluate_counts_a_source_s_copies_of_one_agent_once(tmp_path):
     assert teams == [(0, 0), (1, 2)] and team_names == ["twice.msgpackx2", f"shipped:1v1:{team[0]}+shipped:1v1:{team[1]}"]
 
 
+def test_load_team_fills_a_side_or_refuses_naming_what_it_plays(tmp_path):
+    """A file of as many agents as a side plays is that team; one agent plays every position; more
+    are refused in one line that says what a side plays (train, render and evaluate call it)."""
+    from mjx_soccer.agents import policy
+
+    params, net, meta, _ = policy.load_spec("shipped:1v1@0")
+    three = str(tmp_path / "three.msgpack")
+    policy.save_agents(three, jax.tree.map(lambda x: jnp.concatenate([x, x + 1, x + 2]), params), net,
+                       ["a", "b", "c"], meta)
+    assert load_team("shipped:1v1", 2).names == policy.load_spec("shipped:1v1")[3]
+    team = load_team(three + "@1", 2)
+    assert team.names == ["b", "b"]
+    np.testing.assert_array_equal(np.asarray(jax.tree.leaves(team.params)[0][1]),
+                                  np.asarray(jax.tree.leaves(params)[0][0]) + 1)
+    with pytest.raises(ValueError) as e:
+        load_team(three, 2)
+    assert str(e.value) == (f"{three!r} holds 3 agents (a, b, c): a side of this match format plays 2 (or one, "
+                            f"who plays every position); pick one with @INDEX")
+    with pytest.raises(ValueError, match="a side of this match format plays 1; pick one"):
+        load_team(three, 1)
+
+
 def test_evaluate_names_every_competitor_once():
     """Competitor names stay apart where sources share a last path part (two roots' 1v1 runs), pick
     agents of one file (FILE@I), hold two agents of one name, or are given twice."""
