@@ -60,6 +60,8 @@
 #               against shipped:1v0, 9M steps, no selection. About 10 minutes on an H200.
 #   share1v1    issue 4: 1v1 with es_share=0.75 (three quarters of each batch from the opponent's buffer)
 #               against shipped:1v0, 9M steps, no selection. About 5.5 minutes.
+#   lr1v1       issue 4: 1v1 at reuse 256 with learning rates 6e-4 and 1e-3 (two seeds in one program;
+#               LR1V1 sets the rates, one seed each) against shipped:1v0, 9M steps, no selection. About 9 minutes.
 #   repro2v2    the second half: 2v2 with HCT, 2 seeds, against OPPONENT_1V1 (repro1v1's selection) and
 #               its selection, then the same without HCT (0.05 s). About 26 minutes. (Its first
 #               half's selection, 2026-12-23, H200, came from `repro` with SEEDS_1V1=2 SEEDS_2V2=2;

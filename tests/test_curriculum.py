@@ -297,7 +297,10 @@ def test_load_team_fills_a_side_or_refuses_naming_what_it_plays(tmp_path):
     three = str(tmp_path / "three.msgpack")
     policy.save_agents(three, jax.tree.map(lambda x: jnp.concatenate([x, x + 1, x + 2]), params), net,
                        ["a", "b", "c"], meta)
-    assert load_team("shipped:1v1", 2).names == policy.load_spec("shipped:1v1")[3]
+    shipped, whole = load_team("shipped:1v1", 2), policy.load_spec("shipped:1v1")
+    assert shipped.names == whole[3]
+    for x, y in zip(jax.tree.leaves(shipped.params), jax.tree.leaves(whole[0])):
+        np.testing.assert_array_equal(np.asarray(x), np.asarray(y))  # both agents, in the file's order
     team = load_team(three + "@1", 2)
     assert team.names == ["b", "b"]
     np.testing.assert_array_equal(np.asarray(jax.tree.leaves(team.params)[0][1]),
@@ -305,7 +308,7 @@ def test_load_team_fills_a_side_or_refuses_naming_what_it_plays(tmp_path):
     with pytest.raises(ValueError) as e:
         load_team(three, 2)
     assert str(e.value) == (f"{three!r} holds 3 agents (a, b, c): a side of this match format plays 2 (or one, "
-                            f"who plays every position); pick one with @INDEX")
+                            f"who plays every position); pick one with @0 to @2")
     with pytest.raises(ValueError, match="a side of this match format plays 1; pick one"):
         load_team(three, 1)
 

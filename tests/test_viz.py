@@ -170,7 +170,7 @@ def test_render_without_the_gl_backend_is_one_line_exit_2():
     (["/no/such/run"], "HOME '/no/such/run' does not exist: a run directory or a .msgpack policy file"),
     (["shipped:1v0", "shipped:3v3"], "AWAY 'shipped:3v3' is not allowed: one of shipped:1v0, shipped:1v1, shipped:2v2"),
     (["shipped:1v1"], "HOME 'shipped:1v1' holds 2 agents (seed0@7438336, seed1@8316928): a side of this "
-                      "match format plays 1; pick one with @INDEX"),  # the shipped 1v1 team: name one with @I
+                      "match format plays 1; pick one with @0 to @1"),  # the shipped 1v1 team: name one with @I
     (["shipped:1v1@0", "format=1v0"], "HOME 'shipped:1v1@0': a network for 1 opponents and 0 teammates cannot play "
                                     "a match with 0 opponents and 0 teammates"),
 ])

@@ -188,7 +188,7 @@ def load_team(spec: str, size: int) -> Team:
         return Team(jax.tree.map(lambda x: jnp.repeat(x, size, axis=0), params), net, names * size, features)
     either = "" if size == 1 else " (or one, who plays every position)"
     raise ValueError(f"{spec!r} holds {n} agents ({', '.join(names)}): a side of this match format "
-                     f"plays {size}{either}; pick one with @INDEX")
+                     f"plays {size}{either}; pick one with @0 to @{n - 1}")
 
 
 def load_playing_team(spec: str, size: int, n_opponents: int) -> Team:
