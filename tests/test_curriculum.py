@@ -293,11 +293,11 @@ def test_load_team_fills_a_side_or_refuses_naming_what_it_plays(tmp_path):
     are refused in one line that says what a side plays (train, render and evaluate call it)."""
     from mjx_soccer.agents import policy
 
-    params, net, meta, _ = policy.load_spec("shipped:1v1@0")
+    params, net, meta, _ = load_spec("shipped:1v1@0")
     three = str(tmp_path / "three.msgpack")
     policy.save_agents(three, jax.tree.map(lambda x: jnp.concatenate([x, x + 1, x + 2]), params), net,
                        ["a", "b", "c"], meta)
-    shipped, whole = load_team("shipped:1v1", 2), policy.load_spec("shipped:1v1")
+    shipped, whole = load_team("shipped:1v1", 2), load_spec("shipped:1v1")
     assert shipped.names == whole[3]
     for x, y in zip(jax.tree.leaves(shipped.params), jax.tree.leaves(whole[0])):
         np.testing.assert_array_equal(np.asarray(x), np.asarray(y))  # both agents, in the file's order
