@@ -14,7 +14,7 @@ import pytest
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, ROOT)
 
-from benchmarks import env_profile, env_sps, parity_table, payoff_sps, train_profile, train_sps  # noqa: E402
+from benchmarks import env_profile, env_sps, kickoff_races, parity_table, payoff_sps, train_profile, train_sps  # noqa: E402
 from mjx_soccer.env import EnvConfig  # noqa: E402
 
 
@@ -142,6 +142,40 @@ def test_every_benchmark_runs_at_tiny_sizes(capsys, tmp_path):
     assert trace_s > 0 and lower_s > 0 and xla_s >= 0 and trace_s + lower_s + xla_s <= call_s + 0.1, out
     imbalance = re.search(r"2 slots per pairing; .* imbalance ([0-9.]+)", out)  # ceil(8 / 3) > 2 episodes
     assert imbalance and float(imbalance.group(1)) >= 1.0, out
+    record = tmp_path / "kickoff.json"
+    assert kickoff_races.main(["shipped:1v1@0", "--matches", "6", "--json", str(record)]) == 0
+    r = json.loads(record.read_text())
+    m = r["matches"]
+    assert len(m["gap_m"]) == 6 and sum(g["matches"] for g in r["by_gap"]) == 6 == r["all"]["matches"]
+    assert all(0 < n <= 600 for n in m["length"])  # every match ends within the 30 s limit at 0.05 s
+    assert not any(a and b for a, b in zip(m["scored"], m["conceded"]))  # a match ends at its first goal
+    # a goal needs a touch: a match without one reaches the time limit
+    assert all(t >= 0 or not (a or b) for t, a, b in zip(m["first_touch"], m["scored"], m["conceded"]))
+
+
+def test_kickoff_races_rows_by_gap_and_first_touch():
+    """Ten matches by hand: the team nearer the ball (positive gap) in the upper half."""
+    gap = np.array([-5.0, -4, -3, -2, -1, 1, 2, 3, 4, 5])
+    scored = np.array([0, 0, 1, 0, 1, 1, 1, 1, 0, 1], bool)
+    conceded = np.array([1, 1, 0, 0, 0, 0, 0, 0, 1, 0], bool)
+    first = np.array([1, 1, 0, -1, 1, 0, 0, 0, 1, 0])
+    s = kickoff_races.summarise(gap, scored, conceded, first)
+    assert s["opponent_nearer"] == 0.5 and s["all"] == {"matches": 10, "scored": 0.6, "conceded": 0.3,
+                                                         "time_limit": 0.1}
+    assert [(r["gap_from"], r["gap_to"], r["matches"]) for r in s["by_gap"]] == [
+        (-5, -4, 2), (-3, -2, 2), (-1, 1, 2), (2, 3, 2), (4, 5, 2)]
+    assert [(r["scored"], r["conceded"], r["time_limit"]) for r in s["by_gap"]] == [
+        (0, 1, 0), (0.5, 0, 0.5), (1, 0, 0), (1, 0, 0), (0.5, 0.5, 0)]
+    touch = {r["first_touch"]: r for r in s["by_first_touch"]}
+    assert (touch["team"]["matches"], touch["team"]["scored"]) == (5, 1.0)
+    assert (touch["opponent"]["matches"], touch["opponent"]["scored"], touch["opponent"]["conceded"]) == (4, 0.25, 0.75)
+    assert touch["none"]["matches"] == 1 and touch["none"]["time_limit"] == 1.0
+
+
+def test_kickoff_races_names_a_team_that_is_not_a_policy(capsys):
+    assert kickoff_races.main(["/no/such/run"]) == 2
+    err = capsys.readouterr().err
+    assert "/no/such/run" in err and err.count("\n") == 1 and "Traceback" not in err, err
 
 
 def test_env_sps_names_a_bad_arena_option(capsys):

@@ -1,0 +1,139 @@
+"""Where a team loses: who scores, by which side starts nearer the ball at kick-off.
+
+    python benchmarks/kickoff_races.py shipped:1v1@0 --opponent shipped:1v0 --matches 500 --json out.json
+    python benchmarks/kickoff_races.py shipped:2v2 --opponent shipped:1v1 --format 2v2
+
+Plays --matches kick-offs of the team (any policy spec: a run directory, a policy file,
+shipped:STAGE, SPEC@I) against the frozen --opponent, each to its end (a goal or the time limit),
+in one compiled rollout of the arena's longest match. For each match it records the kick-off
+gap (the opponent's nearest player's distance to the ball minus the team's nearest, metres:
+positive when the team starts nearer), which side touched the ball first, who scored and when.
+
+Prints who scores in each fifth of the matches ordered by the gap, and after the first touch;
+with --json, writes those rows and every match's record. The matches are `evaluate`'s (the
+default arena at 0.05 s control, its time limit), but each slot plays one match: a different
+sample of kick-offs from evaluate's for the same seed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import time
+
+import numpy as np
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+from benchmarks.timing import positive_int  # noqa: E402
+from mjx_soccer.cli import refuse  # noqa: E402
+from mjx_soccer.runtime import configure_cpu_threads  # noqa: E402
+
+configure_cpu_threads()
+import jax  # noqa: E402
+
+GROUPS = 5  # fifths of the matches by kick-off gap
+
+
+def summarise(gap: np.ndarray, scored: np.ndarray, conceded: np.ndarray, first_touch: np.ndarray) -> dict:
+    """Rows of who scores: by fifths of the matches ordered by kick-off gap (the team nearer the
+    ball for a positive gap), and by the side that touched the ball first (first_touch: 0 the
+    team, 1 the opponent, -1 no touch). scored, conceded: bool per match."""
+    def row(m, **label):
+        n = int(m.sum())
+        return {**label, "matches": n, "scored": float(scored[m].mean()) if n else float("nan"),
+                "conceded": float(conceded[m].mean()) if n else float("nan"),
+                "time_limit": float((~scored[m] & ~conceded[m]).mean()) if n else float("nan")}
+
+    order = np.argsort(gap, kind="stable")
+    by_gap = []
+    for part in np.array_split(order, GROUPS):
+        m = np.zeros(len(gap), bool)
+        m[part] = True
+        by_gap.append(row(m, gap_from=float(gap[part].min()), gap_to=float(gap[part].max())))
+    by_touch = [row(first_touch == side, first_touch=name) for side, name in ((0, "team"), (1, "opponent"),
+                                                                             (-1, "none"))]
+    return {"all": row(np.ones(len(gap), bool)), "by_gap": by_gap, "by_first_touch": by_touch,
+            "opponent_nearer": float((gap < 0).mean())}
+
+
+def play(spec: str, opponent_spec: str, size: int, matches: int, seed: int):
+    """Every match's (gap m, first toucher, scored, conceded, length in control steps)."""
+    import jax.numpy as jnp
+
+    from mjx_soccer.agents.policy import load_playing_team, match_actions
+    from mjx_soccer.env import SoccerEnv
+    from mjx_soccer.env import obs as obs_lib
+    from mjx_soccer.env.config import EnvConfig
+
+    team = load_playing_team(spec, size, size)
+    opponent = load_playing_team(opponent_spec, size, size)
+    env = SoccerEnv(EnvConfig(home=size, away=size, features=team.features, away_features=opponent.features))
+    steps = env.cfg.max_episode_steps
+
+    def gap_of(s):  # opponent's nearest distance to the ball minus the team's, metres
+        k = obs_lib.kinematics(env.layout, s.data.qpos, s.data.qvel, s.data.qacc)
+        d = jnp.linalg.norm(k.pos - k.ball_pos[:2], axis=-1)
+        return jnp.min(d[size:]) - jnp.min(d[:size])
+
+    def rollout(key):
+        s0 = jax.vmap(env.reset)(jax.random.split(key, matches))
+
+        def step(carry, _):
+            s, live, first, scored, conceded, length = carry
+            a = match_actions(team.net, opponent.net, team.params, opponent.params, s.obs, n_home=size,
+                              n_away=size, away_obs=s.away_view(size))
+            s = jax.vmap(env.step)(s, a)
+            m = s.metrics
+            side = jnp.where(s.last_hit < 0, -1, (s.last_hit >= size).astype(jnp.int32))
+            first = jnp.where(live & (first < 0), side, first)
+            scored |= live & (m["goals/home"] > 0)
+            conceded |= live & (m["goals/away"] > 0)
+            length += live
+            live &= ~(s.terminated | s.truncated)
+            return (s, live, first, scored, conceded, length), None
+
+        no = jnp.zeros(matches, bool)
+        init = (s0, ~no, jnp.full(matches, -1, jnp.int32), no, no, jnp.zeros(matches, jnp.int32))
+        (_, _, first, scored, conceded, length), _ = jax.lax.scan(step, init, None, length=steps)
+        return jax.vmap(gap_of)(s0), first, scored, conceded, length
+
+    return [np.asarray(x) for x in jax.device_get(jax.jit(rollout)(jax.random.PRNGKey(seed)))]
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p.add_argument("team", help="policy spec of the team (run directory, file, shipped:STAGE, SPEC@I)")
+    p.add_argument("--opponent", default="shipped:1v0", help="policy spec of the frozen opponent")
+    p.add_argument("--format", default="1v1", choices=("1v1", "2v2"))
+    p.add_argument("--matches", type=positive_int, default=500)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--json", default="", help="write the rows and every match's record here")
+    args = p.parse_args(argv)
+    t0 = time.time()
+    try:
+        gap, first, scored, conceded, length = play(args.team, args.opponent, int(args.format[0]), args.matches,
+                                                    args.seed)
+    except (OSError, ValueError, KeyError) as e:
+        return refuse(e)
+    s = summarise(gap, scored, conceded, first)
+    print(f"{args.team} vs {args.opponent} in {args.format}, {args.matches} matches ({time.time() - t0:.1f} s)")
+    print(f"the opponent starts nearer the ball in {s['opponent_nearer']:.1%} of them")
+    print(f"{'kick-off gap (m)':>22} | {'matches':>7} | {'team scores':>11} | {'opponent scores':>15} | time limit")
+    rows = [(f"{r['gap_from']:+.2f} .. {r['gap_to']:+.2f}", r) for r in s["by_gap"]]
+    rows += [(f"first touch: {r['first_touch']}", r) for r in s["by_first_touch"] if r["matches"]]
+    rows += [("all", s["all"])]
+    for label, r in rows:
+        print(f"{label:>22} | {r['matches']:7d} | {r['scored']:11.1%} | {r['conceded']:15.1%} | {r['time_limit']:.1%}")
+    if args.json:
+        with open(args.json, "w") as f:
+            json.dump({"team": args.team, "opponent": args.opponent, "format": args.format, "seed": args.seed,
+                       **s, "matches": {"gap_m": gap.tolist(), "first_touch": first.tolist(),
+                                        "scored": scored.tolist(), "conceded": conceded.tolist(),
+                                        "length": length.tolist()}}, f, indent=1)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
