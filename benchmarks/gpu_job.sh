@@ -62,6 +62,9 @@
 #               against shipped:1v0, 9M steps, no selection. About 5.5 minutes.
 #   lr1v1       issue 4: 1v1 at reuse 256 with learning rates 6e-4 and 1e-3 (two seeds in one program;
 #               LR1V1 sets the rates, one seed each) against shipped:1v0, 9M steps, no selection. About 9 minutes.
+#               (Ran 2026-12-24, H200: 72.4 and 73.6 % at 9M, faster to 4M, the same plateau.)
+#   hct1v1      issue 4: 1v1 at reuse 256 with HCT (trained at 0.1 s, evaluated at 0.05 s), two seeds in
+#               one program, otherwise ship1v1's run against shipped:1v0, 9M steps, no selection. About 11 minutes.
 #   repro2v2    the second half: 2v2 with HCT, 2 seeds, against OPPONENT_1V1 (repro1v1's selection) and
 #               its selection, then the same without HCT (0.05 s). About 26 minutes. (Its first
 #               half's selection, 2026-12-23, H200, came from `repro` with SEEDS_1V1=2 SEEDS_2V2=2;
@@ -488,6 +491,14 @@ local lrs=${LR1V1:-6e-4,1e-3}
 local commas=${lrs//[^,]/}
 ablate 1v1 shipped:1v0 "num_seeds=$((${#commas} + 1)) lr_per_seed=$lrs" "num_envs=2048 $UPD1V1 total_steps=${STEPS_1V1:-9000000}"
 }
+hct1v1() {  # issue 4: whether the higher control timestep, worth 10 points in 2v2 (2026-12-23), lifts the
+# 1v1 plateau (70.9-74.4 % at 9M in three reuse-256 runs; learning rates 6e-4 and 1e-3: the same,
+# 2026-12-24). Its losses are kick-offs the 1v0 agent starts nearer (kickoff_races.py): at 0.1 s
+# each env step covers twice the game time and the horizon halves in steps. ship1v1's run (two
+# seeds, 3e-4) with control_timestep=0.1. Predicted: 0.85-0.95x its 34,580 env steps/s (twice
+# the physics per env step, in a chunk mostly of updates) and more success per env step
+ablate 1v1 shipped:1v0 "num_seeds=2 control_timestep=0.1" "num_envs=2048 $UPD1V1 total_steps=${STEPS_1V1:-9000000}"
+}
 share1v1() {  # issue 4: 1v1 with three quarters of each batch from the 1v0 opponent's buffer
 # (es_share=0.75; the paper's ES: half), otherwise as the 2026-12-23 curriculum's 1v1 (68.6 % at 9M,
 # H100; es=false 17.9 %, so the shared part carries most of the learning), against shipped:1v0,
@@ -811,6 +822,7 @@ case "$PLAN" in
   steps1v1) steps1v1 ;;
   share1v1) share1v1 ;;
   lr1v1) lr1v1 ;;
+  hct1v1) hct1v1 ;;
   bf16train) bf16train ;;
   v1pair) v1pair ;;
   authors1v1) authors1v1 ;;
