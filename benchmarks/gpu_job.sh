@@ -65,6 +65,8 @@
 #               (Ran 2026-12-24, H200: 72.4 and 73.6 % at 9M, faster to 4M, the same plateau.)
 #   hct1v1      issue 4: 1v1 at reuse 256 with HCT (trained at 0.1 s, evaluated at 0.05 s), two seeds in
 #               one program, otherwise ship1v1's run against shipped:1v0, 9M steps, no selection. About 11 minutes.
+#   gamma1v1    issue 4: the same at 0.05 s with gamma=0.995 (GAMMA1V1), one seed: HCT's longer horizon in
+#               game time without its action repeat. About 5.5 minutes.
 #   repro2v2    the second half: 2v2 with HCT, 2 seeds, against OPPONENT_1V1 (repro1v1's selection) and
 #               its selection, then the same without HCT (0.05 s). About 26 minutes. (Its first
 #               half's selection, 2026-12-23, H200, came from `repro` with SEEDS_1V1=2 SEEDS_2V2=2;
@@ -499,6 +501,14 @@ hct1v1() {  # issue 4: whether the higher control timestep, worth 10 points in 2
 # the physics per env step, in a chunk mostly of updates) and more success per env step
 ablate 1v1 shipped:1v0 "num_seeds=2 control_timestep=0.1" "num_envs=2048 $UPD1V1 total_steps=${STEPS_1V1:-9000000}"
 }
+gamma1v1() {  # issue 4: HCT at gamma 0.99 discounts a goal 60 control steps (6 s) away by 0.55, where
+# the 0.05 s runs discount it by 0.30 (120 steps): the 1v0 agent's goals after a lost kick-off
+# race come 90-180 steps in (kickoff_races.py, 2026-12-24). gamma=0.995 at 0.05 s gives the 0.1 s
+# horizon in game time without the action repeat; one seed (seed 0, as ship1v1's seed 0: 70.9 % at
+# 9M). Predicted: ship1v1's single-seed speed (29,100 env steps/s) and, if the horizon is the
+# lever, more success than 70.9 % from the middle of the run
+ablate 1v1 shipped:1v0 "gamma=${GAMMA1V1:-0.995}" "num_envs=2048 $UPD1V1 total_steps=${STEPS_1V1:-9000000}"
+}
 share1v1() {  # issue 4: 1v1 with three quarters of each batch from the 1v0 opponent's buffer
 # (es_share=0.75; the paper's ES: half), otherwise as the 2026-12-23 curriculum's 1v1 (68.6 % at 9M,
 # H100; es=false 17.9 %, so the shared part carries most of the learning), against shipped:1v0,
@@ -823,6 +833,7 @@ case "$PLAN" in
   share1v1) share1v1 ;;
   lr1v1) lr1v1 ;;
   hct1v1) hct1v1 ;;
+  gamma1v1) gamma1v1 ;;
   bf16train) bf16train ;;
   v1pair) v1pair ;;
   authors1v1) authors1v1 ;;
