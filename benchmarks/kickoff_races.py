@@ -7,10 +7,13 @@ Plays --matches kick-offs of the team (any policy spec: a run directory, a polic
 shipped:STAGE, SPEC@I) against the frozen --opponent, each to its end (a goal or the time limit),
 in one compiled rollout of the arena's longest match. For each match it records the kick-off
 gap (the opponent's nearest player's distance to the ball minus the team's nearest, metres:
-positive when the team starts nearer), which side touched the ball first, who scored and when.
+positive when the team starts nearer), which side touched the ball first, who scored and when,
+and, where the opponent touched it first, whether a player of the team was goal-side then (nearer
+its own goal's centre than the ball is, at the start of the control step of that touch).
 
-Prints who scores in each fifth of the matches ordered by the gap, and after the first touch;
-with --json, writes those rows and every match's record. The matches are `evaluate`'s (the
+Prints who scores in each fifth of the matches ordered by the gap, after the first touch, and
+after the opponent's first touch with the team goal-side or not; with --json, writes those rows
+and every match's record. The matches are `evaluate`'s (the
 default arena at 0.05 s control, its time limit), but each slot plays one match: a different
 sample of kick-offs from evaluate's for the same seed.
 """
@@ -36,10 +39,13 @@ import jax  # noqa: E402
 GROUPS = 5  # fifths of the matches by kick-off gap
 
 
-def summarise(gap: np.ndarray, scored: np.ndarray, conceded: np.ndarray, first_touch: np.ndarray) -> dict:
+def summarise(gap: np.ndarray, scored: np.ndarray, conceded: np.ndarray, first_touch: np.ndarray,
+              goal_side: np.ndarray) -> dict:
     """Rows of who scores: by fifths of the matches ordered by kick-off gap (the team nearer the
-    ball for a positive gap), and by the side that touched the ball first (first_touch: 0 the
-    team, 1 the opponent, -1 no touch). scored, conceded: bool per match."""
+    ball for a positive gap), by the side that touched the ball first (first_touch: 0 the team,
+    1 the opponent, -1 no touch), and of the matches the opponent touched first, by goal_side
+    (1: a player of the team was goal-side at that touch, 0: none was; -1 where the team touched
+    first or nobody did). scored, conceded: bool per match."""
     def row(m, **label):
         n = int(m.sum())
         return {**label, "matches": n, "scored": float(scored[m].mean()) if n else float("nan"),
@@ -54,12 +60,14 @@ def summarise(gap: np.ndarray, scored: np.ndarray, conceded: np.ndarray, first_t
         by_gap.append(row(m, gap_from=float(gap[part].min()), gap_to=float(gap[part].max())))
     by_touch = [row(first_touch == side, first_touch=name) for side, name in ((0, "team"), (1, "opponent"),
                                                                              (-1, "none"))]
+    by_side = [row((first_touch == 1) & (goal_side == side), goal_side=name) for side, name in ((1, "yes"), (0, "no"))]
     return {"all": row(np.ones(len(gap), bool)), "by_gap": by_gap, "by_first_touch": by_touch,
-            "opponent_nearer": float((gap < 0).mean())}
+            "opponent_first_by_goal_side": by_side, "opponent_nearer": float((gap < 0).mean())}
 
 
 def play(spec: str, opponent_spec: str, size: int, matches: int, seed: int):
-    """Every match's (gap m, first toucher, scored, conceded, length in control steps)."""
+    """Every match's (gap m, first toucher, goal side at the opponent's first touch, scored,
+    conceded, length in control steps)."""
     import jax.numpy as jnp
 
     from mjx_soccer.agents.policy import load_playing_team, match_actions
@@ -77,27 +85,35 @@ def play(spec: str, opponent_spec: str, size: int, matches: int, seed: int):
         d = jnp.linalg.norm(k.pos - k.ball_pos[:2], axis=-1)
         return jnp.min(d[size:]) - jnp.min(d[:size])
 
+    def goal_side_of(s):  # a player of the team nearer its own goal's centre than the ball is
+        k = obs_lib.kinematics(env.layout, s.data.qpos, s.data.qvel, s.data.qacc)
+        own = obs_lib.goal_centres(s.pitch)[0]
+        return jnp.any(jnp.linalg.norm(k.pos[:size] - own, axis=-1) < jnp.linalg.norm(k.ball_pos[:2] - own))
+
     def rollout(key):
         s0 = jax.vmap(env.reset)(jax.random.split(key, matches))
 
         def step(carry, _):
-            s, live, first, scored, conceded, length = carry
+            s, live, first, side_then, scored, conceded, length = carry
+            goal_side = jax.vmap(goal_side_of)(s)
             a = match_actions(team.net, opponent.net, team.params, opponent.params, s.obs, n_home=size,
                               n_away=size, away_obs=s.away_view(size))
             s = jax.vmap(env.step)(s, a)
             m = s.metrics
             side = jnp.where(s.last_hit < 0, -1, (s.last_hit >= size).astype(jnp.int32))
-            first = jnp.where(live & (first < 0), side, first)
+            touch = live & (first < 0) & (side >= 0)
+            side_then = jnp.where(touch & (side == 1), goal_side.astype(jnp.int32), side_then)
+            first = jnp.where(touch, side, first)
             scored |= live & (m["goals/home"] > 0)
             conceded |= live & (m["goals/away"] > 0)
             length += live
             live &= ~(s.terminated | s.truncated)
-            return (s, live, first, scored, conceded, length), None
+            return (s, live, first, side_then, scored, conceded, length), None
 
-        no = jnp.zeros(matches, bool)
-        init = (s0, ~no, jnp.full(matches, -1, jnp.int32), no, no, jnp.zeros(matches, jnp.int32))
-        (_, _, first, scored, conceded, length), _ = jax.lax.scan(step, init, None, length=steps)
-        return jax.vmap(gap_of)(s0), first, scored, conceded, length
+        no, none = jnp.zeros(matches, bool), jnp.full(matches, -1, jnp.int32)
+        init = (s0, ~no, none, none, no, no, jnp.zeros(matches, jnp.int32))
+        (_, _, first, side_then, scored, conceded, length), _ = jax.lax.scan(step, init, None, length=steps)
+        return jax.vmap(gap_of)(s0), first, side_then, scored, conceded, length
 
     return [np.asarray(x) for x in jax.device_get(jax.jit(rollout)(jax.random.PRNGKey(seed)))]
 
@@ -113,23 +129,26 @@ def main(argv: list[str] | None = None) -> int:
     args = p.parse_args(argv)
     t0 = time.time()
     try:
-        gap, first, scored, conceded, length = play(args.team, args.opponent, int(args.format[0]), args.matches,
+        gap, first, goal_side, scored, conceded, length = play(args.team, args.opponent, int(args.format[0]), args.matches,
                                                     args.seed)
     except (OSError, ValueError, KeyError) as e:
         return refuse(e)
-    s = summarise(gap, scored, conceded, first)
+    s = summarise(gap, scored, conceded, first, goal_side)
     print(f"{args.team} vs {args.opponent} in {args.format}, {args.matches} matches ({time.time() - t0:.1f} s)")
     print(f"the opponent starts nearer the ball in {s['opponent_nearer']:.1%} of them")
-    print(f"{'kick-off gap (m)':>22} | {'matches':>7} | {'team scores':>11} | {'opponent scores':>15} | time limit")
+    print(f"{'kick-off gap (m)':<28} | {'matches':>7} | {'team scores':>11} | {'opponent scores':>15} | time limit")
     rows = [(f"{r['gap_from']:+.2f} .. {r['gap_to']:+.2f}", r) for r in s["by_gap"]]
     rows += [(f"first touch: {r['first_touch']}", r) for r in s["by_first_touch"] if r["matches"]]
+    rows += [(f"  and the team {'' if r['goal_side'] == 'yes' else 'not '}goal-side", r)
+             for r in s["opponent_first_by_goal_side"] if r["matches"]]
     rows += [("all", s["all"])]
     for label, r in rows:
-        print(f"{label:>22} | {r['matches']:7d} | {r['scored']:11.1%} | {r['conceded']:15.1%} | {r['time_limit']:.1%}")
+        print(f"{label:<28} | {r['matches']:7d} | {r['scored']:11.1%} | {r['conceded']:15.1%} | {r['time_limit']:.1%}")
     if args.json:
         with open(args.json, "w") as f:
             json.dump({"team": args.team, "opponent": args.opponent, "format": args.format, "seed": args.seed,
                        **s, "matches": {"gap_m": gap.tolist(), "first_touch": first.tolist(),
+                                        "goal_side_at_opponent_touch": goal_side.tolist(),
                                         "scored": scored.tolist(), "conceded": conceded.tolist(),
                                         "length": length.tolist()}}, f, indent=1)
     return 0

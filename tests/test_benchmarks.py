@@ -151,6 +151,8 @@ def test_every_benchmark_runs_at_tiny_sizes(capsys, tmp_path):
     assert not any(a and b for a, b in zip(m["scored"], m["conceded"]))  # a match ends at its first goal
     # a goal needs a touch: a match without one reaches the time limit
     assert all(t >= 0 or not (a or b) for t, a, b in zip(m["first_touch"], m["scored"], m["conceded"]))
+    # goal-side is recorded exactly where the opponent touched first
+    assert [g >= 0 for g in m["goal_side_at_opponent_touch"]] == [t == 1 for t in m["first_touch"]]
 
 
 def test_kickoff_races_rows_by_gap_and_first_touch():
@@ -159,7 +161,8 @@ def test_kickoff_races_rows_by_gap_and_first_touch():
     scored = np.array([0, 0, 1, 0, 1, 1, 1, 1, 0, 1], bool)
     conceded = np.array([1, 1, 0, 0, 0, 0, 0, 0, 1, 0], bool)
     first = np.array([1, 1, 0, -1, 1, 0, 0, 0, 1, 0])
-    s = kickoff_races.summarise(gap, scored, conceded, first)
+    goal_side = np.array([0, 0, -1, -1, 1, -1, -1, -1, 1, -1])  # at the opponent's first touches
+    s = kickoff_races.summarise(gap, scored, conceded, first, goal_side)
     assert s["opponent_nearer"] == 0.5 and s["all"] == {"matches": 10, "scored": 0.6, "conceded": 0.3,
                                                          "time_limit": 0.1}
     assert [(r["gap_from"], r["gap_to"], r["matches"]) for r in s["by_gap"]] == [
@@ -170,6 +173,9 @@ def test_kickoff_races_rows_by_gap_and_first_touch():
     assert (touch["team"]["matches"], touch["team"]["scored"]) == (5, 1.0)
     assert (touch["opponent"]["matches"], touch["opponent"]["scored"], touch["opponent"]["conceded"]) == (4, 0.25, 0.75)
     assert touch["none"]["matches"] == 1 and touch["none"]["time_limit"] == 1.0
+    side = {r["goal_side"]: r for r in s["opponent_first_by_goal_side"]}
+    assert (side["yes"]["matches"], side["yes"]["scored"], side["yes"]["conceded"]) == (2, 0.5, 0.5)
+    assert (side["no"]["matches"], side["no"]["conceded"]) == (2, 1.0)
 
 
 def test_kickoff_races_names_a_team_that_is_not_a_policy(capsys):
