@@ -13,9 +13,9 @@ its own goal's centre than the ball is, at the start of the control step of that
 
 Prints who scores in each fifth of the matches ordered by the gap, after the first touch, and
 after the opponent's first touch with the team goal-side or not; with --json, writes those rows
-and every match's record. The matches are `evaluate`'s (the
-default arena at 0.05 s control, its time limit), but each slot plays one match: a different
-sample of kick-offs from evaluate's for the same seed.
+and every match's record. The matches are `evaluate`'s (the default arena at 0.05 s control, its
+time limit), but each slot plays one match: a different sample of kick-offs from evaluate's for
+the same seed.
 """
 
 from __future__ import annotations
