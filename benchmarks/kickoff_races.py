@@ -15,7 +15,9 @@ Prints who scores in each fifth of the matches ordered by the gap, after the fir
 after the opponent's first touch with the team goal-side or not; with --json, writes those rows
 and every match's record. The matches are `evaluate`'s (the default arena at 0.05 s control, its
 time limit), but each slot plays one match: a different sample of kick-offs from evaluate's for
-the same seed.
+the same seed. A touch in a match's last control step (the goal's or the time limit's) is not
+seen: the env's auto-reset clears `last_hit` in that step. A match reset for non-finite physics
+counts under "time limit".
 """
 
 from __future__ import annotations
@@ -46,15 +48,17 @@ def summarise(gap: np.ndarray, scored: np.ndarray, conceded: np.ndarray, first_t
     1 the opponent, -1 no touch), and of the matches the opponent touched first, by goal_side
     (1: a player of the team was goal-side at that touch, 0: none was; -1 where the team touched
     first or nobody did). scored, conceded: bool per match."""
-    def row(m, **label):
+    def row(m, **label):  # shares of the matches m (None where there are none: JSON null)
         n = int(m.sum())
-        return {**label, "matches": n, "scored": float(scored[m].mean()) if n else float("nan"),
-                "conceded": float(conceded[m].mean()) if n else float("nan"),
-                "time_limit": float((~scored[m] & ~conceded[m]).mean()) if n else float("nan")}
+        return {**label, "matches": n, "scored": float(scored[m].mean()) if n else None,
+                "conceded": float(conceded[m].mean()) if n else None,
+                "time_limit": float((~scored[m] & ~conceded[m]).mean()) if n else None}
 
     order = np.argsort(gap, kind="stable")
     by_gap = []
-    for part in np.array_split(order, GROUPS):
+    for part in np.array_split(order, GROUPS):  # fewer than GROUPS matches: as many parts as matches
+        if not len(part):
+            continue
         m = np.zeros(len(gap), bool)
         m[part] = True
         by_gap.append(row(m, gap_from=float(gap[part].min()), gap_to=float(gap[part].max())))
@@ -65,6 +69,33 @@ def summarise(gap: np.ndarray, scored: np.ndarray, conceded: np.ndarray, first_t
             "opponent_first_by_goal_side": by_side, "opponent_nearer": float((gap < 0).mean())}
 
 
+def positions(layout, size: int, qpos):
+    """(the team's [size, 2], the opponent's [size, 2] walker positions, the ball's [2]) of one
+    match's qpos (home players first, as the env orders them)."""
+    pos = qpos[layout.root_qpos[:, :2]]
+    return pos[:size], pos[size:], qpos[layout.ball_qpos:layout.ball_qpos + 2]
+
+
+def kickoff_gap(layout, size: int, qpos):
+    """The opponent's nearest player's distance to the ball minus the team's (metres; positive:
+    the team is nearer)."""
+    import jax.numpy as jnp
+
+    team, opponent, ball = positions(layout, size, qpos)
+    return jnp.min(jnp.linalg.norm(opponent - ball, axis=-1)) - jnp.min(jnp.linalg.norm(team - ball, axis=-1))
+
+
+def goal_side(layout, size: int, qpos, pitch):
+    """Whether a player of the team (home) is nearer the centre of its own goal (x < 0) than the ball is."""
+    import jax.numpy as jnp
+
+    from mjx_soccer.env import obs as obs_lib
+
+    team, _, ball = positions(layout, size, qpos)
+    own = obs_lib.goal_centres(pitch)[0]
+    return jnp.any(jnp.linalg.norm(team - own, axis=-1) < jnp.linalg.norm(ball - own))
+
+
 def play(spec: str, opponent_spec: str, size: int, matches: int, seed: int):
     """Every match's (gap m, first toucher, goal side at the opponent's first touch, scored,
     conceded, length in control steps)."""
@@ -72,37 +103,26 @@ def play(spec: str, opponent_spec: str, size: int, matches: int, seed: int):
 
     from mjx_soccer.agents.policy import load_playing_team, match_actions
     from mjx_soccer.env import SoccerEnv
-    from mjx_soccer.env import obs as obs_lib
     from mjx_soccer.env.config import EnvConfig
 
     team = load_playing_team(spec, size, size)
     opponent = load_playing_team(opponent_spec, size, size)
     env = SoccerEnv(EnvConfig(home=size, away=size, features=team.features, away_features=opponent.features))
-    steps = env.cfg.max_episode_steps
-
-    def gap_of(s):  # opponent's nearest distance to the ball minus the team's, metres
-        k = obs_lib.kinematics(env.layout, s.data.qpos, s.data.qvel, s.data.qacc)
-        d = jnp.linalg.norm(k.pos - k.ball_pos[:2], axis=-1)
-        return jnp.min(d[size:]) - jnp.min(d[:size])
-
-    def goal_side_of(s):  # a player of the team nearer its own goal's centre than the ball is
-        k = obs_lib.kinematics(env.layout, s.data.qpos, s.data.qvel, s.data.qacc)
-        own = obs_lib.goal_centres(s.pitch)[0]
-        return jnp.any(jnp.linalg.norm(k.pos[:size] - own, axis=-1) < jnp.linalg.norm(k.ball_pos[:2] - own))
+    steps, lay = env.cfg.max_episode_steps, env.layout
 
     def rollout(key):
         s0 = jax.vmap(env.reset)(jax.random.split(key, matches))
 
         def step(carry, _):
             s, live, first, side_then, scored, conceded, length = carry
-            goal_side = jax.vmap(goal_side_of)(s)
+            side_now = jax.vmap(lambda q, p: goal_side(lay, size, q, p))(s.data.qpos, s.pitch)
             a = match_actions(team.net, opponent.net, team.params, opponent.params, s.obs, n_home=size,
                               n_away=size, away_obs=s.away_view(size))
             s = jax.vmap(env.step)(s, a)
             m = s.metrics
             side = jnp.where(s.last_hit < 0, -1, (s.last_hit >= size).astype(jnp.int32))
             touch = live & (first < 0) & (side >= 0)
-            side_then = jnp.where(touch & (side == 1), goal_side.astype(jnp.int32), side_then)
+            side_then = jnp.where(touch & (side == 1), side_now.astype(jnp.int32), side_then)
             first = jnp.where(touch, side, first)
             scored |= live & (m["goals/home"] > 0)
             conceded |= live & (m["goals/away"] > 0)
@@ -113,7 +133,7 @@ def play(spec: str, opponent_spec: str, size: int, matches: int, seed: int):
         no, none = jnp.zeros(matches, bool), jnp.full(matches, -1, jnp.int32)
         init = (s0, ~no, none, none, no, no, jnp.zeros(matches, jnp.int32))
         (_, _, first, side_then, scored, conceded, length), _ = jax.lax.scan(step, init, None, length=steps)
-        return jax.vmap(gap_of)(s0), first, side_then, scored, conceded, length
+        return jax.vmap(lambda q: kickoff_gap(lay, size, q))(s0.data.qpos), first, side_then, scored, conceded, length
 
     return [np.asarray(x) for x in jax.device_get(jax.jit(rollout)(jax.random.PRNGKey(seed)))]
 
@@ -127,13 +147,16 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--json", default="", help="write the rows and every match's record here")
     args = p.parse_args(argv)
+    folder = os.path.dirname(os.path.abspath(args.json)) if args.json else ""
+    if args.json and not (os.path.isdir(folder) and os.access(folder, os.W_OK)):
+        return refuse(f"--json {args.json!r}: its folder {folder!r} is not a writable directory")
     t0 = time.time()
     try:
-        gap, first, goal_side, scored, conceded, length = play(args.team, args.opponent, int(args.format[0]), args.matches,
-                                                    args.seed)
+        gap, first, side, scored, conceded, length = play(args.team, args.opponent, int(args.format[0]),
+                                                          args.matches, args.seed)
     except (OSError, ValueError, KeyError) as e:
         return refuse(e)
-    s = summarise(gap, scored, conceded, first, goal_side)
+    s = summarise(gap, scored, conceded, first, side)
     print(f"{args.team} vs {args.opponent} in {args.format}, {args.matches} matches ({time.time() - t0:.1f} s)")
     print(f"the opponent starts nearer the ball in {s['opponent_nearer']:.1%} of them")
     print(f"{'kick-off gap (m)':<28} | {'matches':>7} | {'team scores':>11} | {'opponent scores':>15} | time limit")
@@ -148,9 +171,9 @@ def main(argv: list[str] | None = None) -> int:
         with open(args.json, "w") as f:
             json.dump({"team": args.team, "opponent": args.opponent, "format": args.format, "seed": args.seed,
                        **s, "matches": {"gap_m": gap.tolist(), "first_touch": first.tolist(),
-                                        "goal_side_at_opponent_touch": goal_side.tolist(),
+                                        "goal_side_at_opponent_touch": side.tolist(),
                                         "scored": scored.tolist(), "conceded": conceded.tolist(),
-                                        "length": length.tolist()}}, f, indent=1)
+                                        "length": length.tolist()}}, f, indent=1, allow_nan=False)
     return 0
 
 

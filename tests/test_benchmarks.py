@@ -178,6 +178,42 @@ def test_kickoff_races_rows_by_gap_and_first_touch():
     assert (side["no"]["matches"], side["no"]["conceded"]) == (2, 1.0)
 
 
+def test_kickoff_races_rows_of_fewer_matches_than_fifths():
+    s = kickoff_races.summarise(np.array([2.0, -1.0]), np.array([True, False]), np.array([False, False]),
+                                np.array([0, -1]), np.array([-1, -1]))
+    assert [(r["gap_from"], r["matches"], r["scored"]) for r in s["by_gap"]] == [(-1.0, 1, 0.0), (2.0, 1, 1.0)]
+    side = {r["goal_side"]: r for r in s["opponent_first_by_goal_side"]}
+    assert side["yes"] == {"goal_side": "yes", "matches": 0, "scored": None, "conceded": None, "time_limit": None}
+
+
+@pytest.mark.parametrize("size, team, opponent, ball, gap, side", [
+    (1, [(-3.0, 0.0)], [(5.0, 0.0)], (0.0, 0.0), 2.0, True),  # the team between the ball and its goal
+    (1, [(4.0, 0.0)], [(-1.0, 0.0)], (0.0, 0.0), -3.0, False),  # beyond the ball, the opponent nearer
+    (1, [(-9.0, 0.0)], [(0.0, 1.0)], (-6.0, 4.0), 45 ** 0.5 - 5.0, True),  # 4.3 m from its goal at x = -(16 - 2.67), the ball 8.4
+    (2, [(6.0, 0.0), (-2.0, 3.0)], [(0.0, 6.0), (3.0, 4.0)], (0.0, 0.0), 5.0 - 13 ** 0.5, True),  # either player
+    (2, [(6.0, 0.0), (1.0, 3.0)], [(0.0, 2.0), (3.0, 4.0)], (0.0, 0.0), 2.0 - 10 ** 0.5, False),
+])
+def test_kickoff_races_gap_and_goal_side_from_positions(size, team, opponent, ball, gap, side):
+    """The team is home (its goal at x < 0); positions of the walkers' roots and the ball by hand."""
+    cfg = EnvConfig(home=size, away=size)
+    from mjx_soccer.env.arena import build_model, make_layout
+    model = build_model(cfg)
+    layout = make_layout(cfg, model)
+    qpos = np.zeros(model.nq, np.float32)
+    for i, (x, y) in enumerate(team + opponent):
+        qpos[layout.root_qpos[i, :2]] = (x, y)
+    qpos[layout.ball_qpos:layout.ball_qpos + 2] = ball
+    pitch = np.array([16.0, 12.0], np.float32)
+    assert float(kickoff_races.kickoff_gap(layout, size, qpos)) == pytest.approx(gap, abs=1e-5)
+    assert bool(kickoff_races.goal_side(layout, size, qpos, pitch)) is side
+
+
+def test_kickoff_races_checks_the_json_folder_before_playing(tmp_path, capsys):
+    assert kickoff_races.main(["shipped:1v1@0", "--json", str(tmp_path / "no" / "such" / "k.json")]) == 2
+    err = capsys.readouterr().err
+    assert "is not a writable directory" in err and err.count("\n") == 1, err
+
+
 def test_kickoff_races_names_a_team_that_is_not_a_policy(capsys):
     assert kickoff_races.main(["/no/such/run"]) == 2
     err = capsys.readouterr().err
