@@ -62,11 +62,11 @@
 #               against shipped:1v0, 9M steps, no selection. About 5.5 minutes.
 #   lr1v1       issue 4: 1v1 at reuse 256 with learning rates 6e-4 and 1e-3 (two seeds in one program;
 #               LR1V1 sets the rates, one seed each) against shipped:1v0, 9M steps, no selection. About 9 minutes.
-#               (Ran 2026-12-24, H200: 72.4 and 73.6 % at 9M, faster to 4M, the same plateau.)
+#               (Ran 2026-12-24, H200: 72.4 and 73.6 % at 9M, ahead to 7M, the same plateau at 8-9M.)
 #   hct1v1      issue 4: 1v1 at reuse 256 with HCT (trained at 0.1 s, evaluated at 0.05 s), two seeds in
-#               one program, otherwise ship1v1's run against shipped:1v0, 9M steps, no selection. About 11 minutes.
+#               one program, otherwise ship1v1's run against shipped:1v0, 9M steps, no selection. About 12 minutes.
 #   gamma1v1    issue 4: the same at 0.05 s with gamma=0.995 (GAMMA1V1), one seed: HCT's longer horizon in
-#               game time without its action repeat. About 5.5 minutes.
+#               game time without its action repeat. About 6.5 minutes.
 #   repro2v2    the second half: 2v2 with HCT, 2 seeds, against OPPONENT_1V1 (repro1v1's selection) and
 #               its selection, then the same without HCT (0.05 s). About 26 minutes. (Its first
 #               half's selection, 2026-12-23, H200, came from `repro` with SEEDS_1V1=2 SEEDS_2V2=2;
@@ -503,10 +503,10 @@ ablate 1v1 shipped:1v0 "num_seeds=2 control_timestep=0.1" "num_envs=2048 $UPD1V1
 }
 gamma1v1() {  # issue 4: HCT at gamma 0.99 discounts a goal 60 control steps (6 s) away by 0.55, where
 # the 0.05 s runs discount it by 0.30 (120 steps): the 1v0 agent's goals after a lost kick-off
-# race come 90-180 steps in (kickoff_races.py, 2026-12-24). gamma=0.995 at 0.05 s gives the 0.1 s
-# horizon in game time without the action repeat; one seed (seed 0, as ship1v1's seed 0: 70.9 % at
-# 9M). Predicted: ship1v1's single-seed speed (29,100 env steps/s) and, if the horizon is the
-# lever, more success than 70.9 % from the middle of the run
+# race come 87-142 steps in, median 104 (quartiles; kickoff_races.py, 2026-12-24). gamma=0.995 at
+# 0.05 s gives the 0.1 s horizon in game time without the action repeat; one seed (seed 0, as
+# reuse1v1's run alone: 71.1 % at 9M, 385 s). Predicted: reuse1v1's speed (29,100 env steps/s)
+# and, if the horizon is the lever, more success than 71.1 % from the middle of the run
 ablate 1v1 shipped:1v0 "gamma=${GAMMA1V1:-0.995}" "num_envs=2048 $UPD1V1 total_steps=${STEPS_1V1:-9000000}"
 }
 share1v1() {  # issue 4: 1v1 with three quarters of each batch from the 1v0 opponent's buffer
