@@ -169,6 +169,8 @@ CADENCE="snapshot_every=80000 eval_every=1000000"  # the runs' snapshots and eva
 UPD1V1="batch_size=8192 updates_per_iter=64 $CADENCE"  # and 4,096 matches: the
 SHAPE1V1="num_envs=4096 $UPD1V1"  # 2026-12-23 curriculum's 1v1 stage (the baseline of repro1v1, ablate1v1
 # and share1v1), total_steps apart; UPD1V1 alone for plans of other match counts (the CLI refuses a key twice)
+SHAPE256="num_envs=2048 $UPD1V1"  # 1v1 at the authors' sample reuse of 256 (ship1v1, lr1v1, hct1v1,
+# gamma1v1; reuse1v1 names num_envs in its run's folder instead), total_steps apart
 SHAPE2V2="num_envs=4096 batch_size=8192 updates_per_iter=32 $CADENCE"  # its
 # 2v2 stage (repro2v2's and ablate2v2's baseline; trained at 0.1 s), total_steps apart
 TR0="python3 -m mjx_soccer.train eval_every=2000000 snapshot_every=80000 num_envs=4096"  # the long runs' settings
@@ -462,7 +464,7 @@ ship1v1() {  # the curriculum's 1v1 stage as repro1v1's, at 2,048 matches (reuse
 OPPONENT_1V0=${OPPONENT_1V0:-mjx_soccer/agents/shipped/1v0.msgpack}
 given 1v0 "$OPPONENT_1V0"
 step "curriculum 1v1 (2,048 matches, 64 x 8,192, 2 seeds, ${STEPS_1V1:-9000000} steps)"
-python3 -m mjx_soccer.curriculum root=/tmp/cur stages=1v1 num_envs=2048 $UPD1V1 total_steps=${STEPS_1V1:-9000000} \
+python3 -m mjx_soccer.curriculum root=/tmp/cur stages=1v1 $SHAPE256 total_steps=${STEPS_1V1:-9000000} \
   num_seeds=2 $SEL 2>&1 | quiet >> "$J/curriculum.log"
 }
 anneal() {  # issue 4: the reuse-256 1v1 run levels off at 71-75 % from 7M; whether smaller steps
@@ -491,7 +493,7 @@ lr1v1() {  # issue 4: whether the reuse-256 runs' plateau (70.9-74.4 % at 9M in 
 # LR1V1 (a comma list, one seed per rate) varies it: LR1V1=6e-4 is one seed (about 5.5 minutes)
 local lrs=${LR1V1:-6e-4,1e-3}
 local commas=${lrs//[^,]/}
-ablate 1v1 shipped:1v0 "num_seeds=$((${#commas} + 1)) lr_per_seed=$lrs" "num_envs=2048 $UPD1V1 total_steps=${STEPS_1V1:-9000000}"
+ablate 1v1 shipped:1v0 "num_seeds=$((${#commas} + 1)) lr_per_seed=$lrs" "$SHAPE256 total_steps=${STEPS_1V1:-9000000}"
 }
 hct1v1() {  # issue 4: whether the higher control timestep, worth 10 points in 2v2 (2026-12-23), lifts the
 # 1v1 plateau (70.9-74.4 % at 9M in three reuse-256 runs; learning rates 6e-4 and 1e-3: the same,
@@ -499,7 +501,7 @@ hct1v1() {  # issue 4: whether the higher control timestep, worth 10 points in 2
 # each env step covers twice the game time and the horizon halves in steps. ship1v1's run (two
 # seeds, 3e-4) with control_timestep=0.1. Predicted: 0.85-0.95x its 34,580 env steps/s (twice
 # the physics per env step, in a chunk mostly of updates) and more success per env step
-ablate 1v1 shipped:1v0 "num_seeds=2 control_timestep=0.1" "num_envs=2048 $UPD1V1 total_steps=${STEPS_1V1:-9000000}"
+ablate 1v1 shipped:1v0 "num_seeds=2 control_timestep=0.1" "$SHAPE256 total_steps=${STEPS_1V1:-9000000}"
 }
 gamma1v1() {  # issue 4: HCT at gamma 0.99 discounts a goal 60 control steps (6 s) away by 0.55, where
 # the 0.05 s runs discount it by 0.30 (120 steps): the 1v0 agent's goals after a lost kick-off
@@ -507,7 +509,7 @@ gamma1v1() {  # issue 4: HCT at gamma 0.99 discounts a goal 60 control steps (6 
 # 0.05 s gives the 0.1 s horizon in game time without the action repeat; one seed (seed 0, as
 # reuse1v1's run alone: 71.1 % at 9M, 385 s). Predicted: reuse1v1's speed (29,100 env steps/s)
 # and, if the horizon is the lever, more success than 71.1 % from the middle of the run
-ablate 1v1 shipped:1v0 "gamma=${GAMMA1V1:-0.995}" "num_envs=2048 $UPD1V1 total_steps=${STEPS_1V1:-9000000}"
+ablate 1v1 shipped:1v0 "gamma=${GAMMA1V1:-0.995}" "$SHAPE256 total_steps=${STEPS_1V1:-9000000}"
 }
 share1v1() {  # issue 4: 1v1 with three quarters of each batch from the 1v0 opponent's buffer
 # (es_share=0.75; the paper's ES: half), otherwise as the 2026-12-23 curriculum's 1v1 (68.6 % at 9M,
