@@ -69,31 +69,24 @@ def summarise(gap: np.ndarray, scored: np.ndarray, conceded: np.ndarray, first_t
             "opponent_first_by_goal_side": by_side, "opponent_nearer": float((gap < 0).mean())}
 
 
-def positions(layout, size: int, qpos):
-    """(the team's [size, 2], the opponent's [size, 2] walker positions, the ball's [2]) of one
-    match's qpos (home players first, as the env orders them)."""
-    pos = qpos[layout.root_qpos[:, :2]]
-    return pos[:size], pos[size:], qpos[layout.ball_qpos:layout.ball_qpos + 2]
-
-
-def kickoff_gap(layout, size: int, qpos):
+def kickoff_gap(k, size: int):
     """The opponent's nearest player's distance to the ball minus the team's (metres; positive:
-    the team is nearer)."""
+    the team is nearer), of one match's obs.Kinematics k (home players first, as the env orders them)."""
     import jax.numpy as jnp
 
-    team, opponent, ball = positions(layout, size, qpos)
-    return jnp.min(jnp.linalg.norm(opponent - ball, axis=-1)) - jnp.min(jnp.linalg.norm(team - ball, axis=-1))
+    d = jnp.linalg.norm(k.pos - k.ball_pos[:2], axis=-1)
+    return jnp.min(d[size:]) - jnp.min(d[:size])
 
 
-def goal_side(layout, size: int, qpos, pitch):
-    """Whether a player of the team (home) is nearer the centre of its own goal (x < 0) than the ball is."""
+def goal_side(k, size: int, pitch):
+    """Whether a player of the team (home) is nearer the centre of its own goal (x < 0) than the
+    ball is, of one match's obs.Kinematics k."""
     import jax.numpy as jnp
 
     from mjx_soccer.env import obs as obs_lib
 
-    team, _, ball = positions(layout, size, qpos)
     own = obs_lib.goal_centres(pitch)[0]
-    return jnp.any(jnp.linalg.norm(team - own, axis=-1) < jnp.linalg.norm(ball - own))
+    return jnp.any(jnp.linalg.norm(k.pos[:size] - own, axis=-1) < jnp.linalg.norm(k.ball_pos[:2] - own))
 
 
 def play(spec: str, opponent_spec: str, size: int, matches: int, seed: int):
@@ -103,19 +96,23 @@ def play(spec: str, opponent_spec: str, size: int, matches: int, seed: int):
 
     from mjx_soccer.agents.policy import load_playing_team, match_actions
     from mjx_soccer.env import SoccerEnv
+    from mjx_soccer.env import obs as obs_lib
     from mjx_soccer.env.config import EnvConfig
 
     team = load_playing_team(spec, size, size)
     opponent = load_playing_team(opponent_spec, size, size)
     env = SoccerEnv(EnvConfig(home=size, away=size, features=team.features, away_features=opponent.features))
-    steps, lay = env.cfg.max_episode_steps, env.layout
+    steps = env.cfg.max_episode_steps
+
+    def kinematics(s):  # one match's
+        return obs_lib.kinematics(env.layout, s.data.qpos, s.data.qvel, s.data.qacc)
 
     def rollout(key):
         s0 = jax.vmap(env.reset)(jax.random.split(key, matches))
 
         def step(carry, _):
             s, live, first, side_then, scored, conceded, length = carry
-            side_now = jax.vmap(lambda q, p: goal_side(lay, size, q, p))(s.data.qpos, s.pitch)
+            side_now = jax.vmap(lambda m: goal_side(kinematics(m), size, m.pitch))(s)
             a = match_actions(team.net, opponent.net, team.params, opponent.params, s.obs, n_home=size,
                               n_away=size, away_obs=s.away_view(size))
             s = jax.vmap(env.step)(s, a)
@@ -133,7 +130,7 @@ def play(spec: str, opponent_spec: str, size: int, matches: int, seed: int):
         no, none = jnp.zeros(matches, bool), jnp.full(matches, -1, jnp.int32)
         init = (s0, ~no, none, none, no, no, jnp.zeros(matches, jnp.int32))
         (_, _, first, side_then, scored, conceded, length), _ = jax.lax.scan(step, init, None, length=steps)
-        return jax.vmap(lambda q: kickoff_gap(lay, size, q))(s0.data.qpos), first, side_then, scored, conceded, length
+        return jax.vmap(lambda m: kickoff_gap(kinematics(m), size))(s0), first, side_then, scored, conceded, length
 
     return [np.asarray(x) for x in jax.device_get(jax.jit(rollout)(jax.random.PRNGKey(seed)))]
 

@@ -197,6 +197,7 @@ def test_kickoff_races_gap_and_goal_side_from_positions(size, team, opponent, ba
     """The team is home (its goal at x < 0); positions of the walkers' roots and the ball by hand."""
     cfg = EnvConfig(home=size, away=size)
     from mjx_soccer.env.arena import build_model, make_layout
+    from mjx_soccer.env.obs import kinematics
     model = build_model(cfg)
     layout = make_layout(cfg, model)
     qpos = np.zeros(model.nq, np.float32)
@@ -204,8 +205,9 @@ def test_kickoff_races_gap_and_goal_side_from_positions(size, team, opponent, ba
         qpos[layout.root_qpos[i, :2]] = (x, y)
     qpos[layout.ball_qpos:layout.ball_qpos + 2] = ball
     pitch = np.array([16.0, 12.0], np.float32)
-    assert float(kickoff_races.kickoff_gap(layout, size, qpos)) == pytest.approx(gap, abs=1e-5)
-    assert bool(kickoff_races.goal_side(layout, size, qpos, pitch)) is side
+    k = kinematics(layout, qpos, np.zeros(model.nv, np.float32), np.zeros(model.nv, np.float32))
+    assert float(kickoff_races.kickoff_gap(k, size)) == pytest.approx(gap, abs=1e-5)
+    assert bool(kickoff_races.goal_side(k, size, pitch)) is side
 
 
 def test_kickoff_races_checks_the_json_folder_before_playing(tmp_path, capsys):
