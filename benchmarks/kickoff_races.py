@@ -7,13 +7,15 @@ Plays --matches kick-offs of the team (any policy spec: a run directory, a polic
 shipped:STAGE, SPEC@I) against the frozen --opponent, each to its end (a goal or the time limit),
 in one compiled rollout of the arena's longest match. For each match it records the kick-off
 gap (the opponent's nearest player's distance to the ball minus the team's nearest, metres:
-positive when the team starts nearer), which side touched the ball first, who scored and when,
-and, where the opponent touched it first, whether a player of the team was goal-side then (nearer
-its own goal's centre than the ball is, at the start of the control step of that touch).
+positive when the team starts nearer), whether a player of the team starts goal-side (nearer
+its own goal's centre than the ball is), which side touched the ball first, who scored and when,
+and, where the opponent touched it first, whether a player of the team was goal-side then (at
+the start of the control step of that touch).
 
-Prints who scores in each fifth of the matches ordered by the gap, after the first touch, and
-after the opponent's first touch with the team goal-side or not; with --json, writes those rows
-and every match's record. The matches are `evaluate`'s (the default arena at 0.05 s control, its
+Prints who scores in each fifth of the matches ordered by the gap, in the four kick-offs of
+which side starts nearer and whether the team starts goal-side, after the first touch, and after
+the opponent's first touch with the team goal-side or not; with --json, writes those rows and
+every match's record. The matches are `evaluate`'s (the default arena at 0.05 s control, its
 time limit), but each slot plays one match: a different sample of kick-offs from evaluate's for
 the same seed. A touch in a match's last control step (the goal's or the time limit's) is not
 seen: the env's auto-reset clears `last_hit` in that step. A match reset for non-finite physics
@@ -42,9 +44,10 @@ GROUPS = 5  # fifths of the matches by kick-off gap
 
 
 def summarise(gap: np.ndarray, scored: np.ndarray, conceded: np.ndarray, first_touch: np.ndarray,
-              goal_side: np.ndarray) -> dict:
+              goal_side: np.ndarray, kickoff_side: np.ndarray) -> dict:
     """Rows of who scores: by fifths of the matches ordered by kick-off gap (the team nearer the
-    ball for a positive gap), by the side that touched the ball first (first_touch: 0 the team,
+    ball for a positive gap), by which side starts nearer and whether the team starts goal-side
+    (kickoff_side: bool per match), by the side that touched the ball first (first_touch: 0 the team,
     1 the opponent, -1 no touch), and of the matches the opponent touched first, by goal_side
     (1: a player of the team was goal-side at that touch, 0: none was; -1 where the team touched
     first or nobody did). scored, conceded: bool per match."""
@@ -65,7 +68,9 @@ def summarise(gap: np.ndarray, scored: np.ndarray, conceded: np.ndarray, first_t
     by_touch = [row(first_touch == side, first_touch=name) for side, name in ((0, "team"), (1, "opponent"),
                                                                              (-1, "none"))]
     by_side = [row((first_touch == 1) & (goal_side == side), goal_side=name) for side, name in ((1, "yes"), (0, "no"))]
-    return {"all": row(np.ones(len(gap), bool)), "by_gap": by_gap, "by_first_touch": by_touch,
+    by_kickoff = [row(((gap < 0) == (nearer == "opponent")) & (kickoff_side == side), nearer=nearer,
+                      goal_side=name) for nearer in ("opponent", "team") for side, name in ((True, "yes"), (False, "no"))]
+    return {"all": row(np.ones(len(gap), bool)), "by_gap": by_gap, "by_kickoff": by_kickoff, "by_first_touch": by_touch,
             "opponent_first_by_goal_side": by_side, "opponent_nearer": float((gap < 0).mean())}
 
 
@@ -90,8 +95,8 @@ def goal_side(k, size: int, pitch):
 
 
 def play(spec: str, opponent_spec: str, size: int, matches: int, seed: int):
-    """Every match's (gap m, first toucher, goal side at the opponent's first touch, scored,
-    conceded, length in control steps)."""
+    """Every match's (gap m, goal side at kick-off, first toucher, goal side at the opponent's
+    first touch, scored, conceded, length in control steps)."""
     import jax.numpy as jnp
 
     from mjx_soccer.agents.policy import load_playing_team, match_actions
@@ -130,7 +135,8 @@ def play(spec: str, opponent_spec: str, size: int, matches: int, seed: int):
         no, none = jnp.zeros(matches, bool), jnp.full(matches, -1, jnp.int32)
         init = (s0, ~no, none, none, no, no, jnp.zeros(matches, jnp.int32))
         (_, _, first, side_then, scored, conceded, length), _ = jax.lax.scan(step, init, None, length=steps)
-        return jax.vmap(lambda m: kickoff_gap(kinematics(m), size))(s0), first, side_then, scored, conceded, length
+        start = jax.vmap(lambda m: (kickoff_gap(kinematics(m), size), goal_side(kinematics(m), size, m.pitch)))(s0)
+        return *start, first, side_then, scored, conceded, length
 
     return [np.asarray(x) for x in jax.device_get(jax.jit(rollout)(jax.random.PRNGKey(seed)))]
 
@@ -149,25 +155,28 @@ def main(argv: list[str] | None = None) -> int:
         return refuse(f"--json {args.json!r}: its folder {folder!r} is not a writable directory")
     t0 = time.time()
     try:
-        gap, first, side, scored, conceded, length = play(args.team, args.opponent, int(args.format[0]),
+        gap, start_side, first, side, scored, conceded, length = play(args.team, args.opponent, int(args.format[0]),
                                                           args.matches, args.seed)
     except (OSError, ValueError, KeyError) as e:
         return refuse(e)
-    s = summarise(gap, scored, conceded, first, side)
+    s = summarise(gap, scored, conceded, first, side, start_side)
     print(f"{args.team} vs {args.opponent} in {args.format}, {args.matches} matches ({time.time() - t0:.1f} s)")
     print(f"the opponent starts nearer the ball in {s['opponent_nearer']:.1%} of them")
-    print(f"{'kick-off gap (m)':<28} | {'matches':>7} | {'team scores':>11} | {'opponent scores':>15} | time limit")
+    print(f"{'kick-off gap (m)':<32} | {'matches':>7} | {'team scores':>11} | {'opponent scores':>15} | time limit")
     rows = [(f"{r['gap_from']:+.2f} .. {r['gap_to']:+.2f}", r) for r in s["by_gap"]]
+    rows += [(f"{r['nearer']} nearer, {'' if r['goal_side'] == 'yes' else 'not '}goal-side", r)
+             for r in s["by_kickoff"] if r["matches"]]
     rows += [(f"first touch: {r['first_touch']}", r) for r in s["by_first_touch"] if r["matches"]]
     rows += [(f"  and the team {'' if r['goal_side'] == 'yes' else 'not '}goal-side", r)
              for r in s["opponent_first_by_goal_side"] if r["matches"]]
     rows += [("all", s["all"])]
     for label, r in rows:
-        print(f"{label:<28} | {r['matches']:7d} | {r['scored']:11.1%} | {r['conceded']:15.1%} | {r['time_limit']:.1%}")
+        print(f"{label:<32} | {r['matches']:7d} | {r['scored']:11.1%} | {r['conceded']:15.1%} | {r['time_limit']:.1%}")
     if args.json:
         with open(args.json, "w") as f:
             json.dump({"team": args.team, "opponent": args.opponent, "format": args.format, "seed": args.seed,
-                       **s, "matches": {"gap_m": gap.tolist(), "first_touch": first.tolist(),
+                       **s, "matches": {"gap_m": gap.tolist(), "goal_side_at_kickoff": start_side.tolist(),
+                                        "first_touch": first.tolist(),
                                         "goal_side_at_opponent_touch": side.tolist(),
                                         "scored": scored.tolist(), "conceded": conceded.tolist(),
                                         "length": length.tolist()}}, f, indent=1, allow_nan=False)

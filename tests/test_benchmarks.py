@@ -153,6 +153,7 @@ def test_every_benchmark_runs_at_tiny_sizes(capsys, tmp_path):
     assert all(t >= 0 or not (a or b) for t, a, b in zip(m["first_touch"], m["scored"], m["conceded"]))
     # goal-side is recorded exactly where the opponent touched first
     assert [g >= 0 for g in m["goal_side_at_opponent_touch"]] == [t == 1 for t in m["first_touch"]]
+    assert sum(g["matches"] for g in r["by_kickoff"]) == 6 and len(m["goal_side_at_kickoff"]) == 6
 
 
 def test_kickoff_races_rows_by_gap_and_first_touch():
@@ -162,7 +163,8 @@ def test_kickoff_races_rows_by_gap_and_first_touch():
     conceded = np.array([1, 1, 0, 0, 0, 0, 0, 0, 1, 0], bool)
     first = np.array([1, 1, 0, -1, 1, 0, 0, 0, 1, 0])
     goal_side = np.array([0, 0, -1, -1, 1, -1, -1, -1, 1, -1])  # at the opponent's first touches
-    s = kickoff_races.summarise(gap, scored, conceded, first, goal_side)
+    start_side = np.array([0, 1, 1, 0, 1, 1, 1, 0, 0, 1], bool)  # at kick-off
+    s = kickoff_races.summarise(gap, scored, conceded, first, goal_side, start_side)
     assert s["opponent_nearer"] == 0.5 and s["all"] == {"matches": 10, "scored": 0.6, "conceded": 0.3,
                                                          "time_limit": 0.1}
     assert [(r["gap_from"], r["gap_to"], r["matches"]) for r in s["by_gap"]] == [
@@ -176,14 +178,19 @@ def test_kickoff_races_rows_by_gap_and_first_touch():
     side = {r["goal_side"]: r for r in s["opponent_first_by_goal_side"]}
     assert (side["yes"]["matches"], side["yes"]["scored"], side["yes"]["conceded"]) == (2, 0.5, 0.5)
     assert (side["no"]["matches"], side["no"]["conceded"]) == (2, 1.0)
+    kickoff = {(r["nearer"], r["goal_side"]): r for r in s["by_kickoff"]}
+    assert [(kickoff[k]["matches"], kickoff[k]["scored"], kickoff[k]["conceded"]) for k in (
+        ("opponent", "yes"), ("opponent", "no"), ("team", "yes"), ("team", "no"))] == [
+        (3, 2 / 3, 1 / 3), (2, 0.0, 0.5), (3, 1.0, 0.0), (2, 0.5, 0.5)]
 
 
 def test_kickoff_races_rows_of_fewer_matches_than_fifths():
     s = kickoff_races.summarise(np.array([2.0, -1.0]), np.array([True, False]), np.array([False, False]),
-                                np.array([0, -1]), np.array([-1, -1]))
+                                np.array([0, -1]), np.array([-1, -1]), np.array([True, True]))
     assert [(r["gap_from"], r["matches"], r["scored"]) for r in s["by_gap"]] == [(-1.0, 1, 0.0), (2.0, 1, 1.0)]
     side = {r["goal_side"]: r for r in s["opponent_first_by_goal_side"]}
     assert side["yes"] == {"goal_side": "yes", "matches": 0, "scored": None, "conceded": None, "time_limit": None}
+    assert [r["matches"] for r in s["by_kickoff"]] == [1, 0, 1, 0]
 
 
 @pytest.mark.parametrize("size, team, opponent, ball, gap, side", [
