@@ -64,7 +64,8 @@
 #               LR1V1 sets the rates, one seed each) against shipped:1v0, 9M steps, no selection. About 9 minutes.
 #               (Ran 2026-12-24, H200: 72.4 and 73.6 % at 9M, ahead to 7M, the same plateau at 8-9M.)
 #   hct1v1      issue 4: 1v1 at reuse 256 with HCT (trained at 0.1 s, evaluated at 0.05 s), two seeds in
-#               one program, otherwise ship1v1's run against shipped:1v0, 9M steps, no selection. About 12 minutes.
+#               one program (SEEDS_1V1=1: seed 0 alone, about 6.5 minutes), otherwise ship1v1's run against
+#               shipped:1v0, 9M steps, no selection. About 12 minutes.
 #   gamma1v1    issue 4: the same at 0.05 s with gamma=0.995 (GAMMA1V1), one seed: HCT's longer horizon in
 #               game time without its action repeat. About 6.5 minutes.
 #   repro2v2    the second half: 2v2 with HCT, 2 seeds, against OPPONENT_1V1 (repro1v1's selection) and
@@ -500,8 +501,9 @@ hct1v1() {  # issue 4: whether the higher control timestep, worth 10 points in 2
 # 2026-12-24). Its losses are kick-offs the 1v0 agent starts nearer (kickoff_races.py): at 0.1 s
 # each env step covers twice the game time and the horizon halves in steps. ship1v1's run (two
 # seeds, 3e-4) with control_timestep=0.1. Predicted: 0.85-0.95x its 34,580 env steps/s (twice
-# the physics per env step, in a chunk mostly of updates) and more success per env step
-ablate 1v1 shipped:1v0 "num_seeds=2 control_timestep=0.1" "$SHAPE256 total_steps=${STEPS_1V1:-9000000}"
+# the physics per env step, in a chunk mostly of updates) and more success per env step. SEEDS_1V1=1
+# runs seed 0 alone (about 6.5 minutes; its baseline is reuse1v1's seed 0 alone, as gamma1v1's)
+ablate 1v1 shipped:1v0 "num_seeds=${SEEDS_1V1:-2} control_timestep=0.1" "$SHAPE256 total_steps=${STEPS_1V1:-9000000}"
 }
 gamma1v1() {  # issue 4: HCT at gamma 0.99 discounts a goal 60 control steps (6 s) away by 0.55, where
 # the 0.05 s runs discount it by 0.30 (120 steps): the 1v0 agent's goals after a lost kick-off
