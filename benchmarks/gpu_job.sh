@@ -50,7 +50,7 @@
 #               against shipped:1v0, 9M steps, no selection. About 8 minutes.
 #   ship1v1     issue 4 and 6: the curriculum's 1v1 stage at the authors' reuse of 256 (2,048 matches),
 #               2 seeds, against the shipped 1v0 agent, and its selection. Ran 2026-12-23 (forty-third
-#               session, H200, 14.1 minutes): its selected team is shipped:1v1 since.
+#               session, H200, 14.1 minutes): its selected team is shipped:1v1 since. CT1V1=0.1: with HCT.
 #   anneal      issue 4: anneal_lr=true (the learning rates decay linearly to the last iteration)
 #               in 2v2 with HCT against OLD1V1 (46.1 / 45.8 % at 8M) and in 1v1 at the curriculum's
 #               reuse 128 against shipped:1v0 (68.6 %). About 9 minutes on an H200. (Its 1v1 run
@@ -65,7 +65,8 @@
 #               (Ran 2026-12-24, H200: 72.4 and 73.6 % at 9M, ahead to 7M, the same plateau at 8-9M.)
 #   hct1v1      issue 4: 1v1 at reuse 256 with HCT (trained at 0.1 s, evaluated at 0.05 s), two seeds in
 #               one program (SEEDS_1V1=1: seed 0 alone, about 6.5 minutes), otherwise ship1v1's run against
-#               shipped:1v0, 9M steps, no selection. About 12 minutes.
+#               shipped:1v0, 9M steps, no selection. About 12 minutes. (Ran 2026-12-24, H200, seed 0 alone
+#               to 7M: 80.1 %, against 73.2 % at 0.05 s; 25,995 env steps/s.)
 #   gamma1v1    issue 4: the same at 0.05 s with gamma=0.995 (GAMMA1V1), one seed: HCT's longer horizon in
 #               game time without its action repeat. About 6.5 minutes.
 #   repro2v2    the second half: 2v2 with HCT, 2 seeds, against OPPONENT_1V1 (repro1v1's selection) and
@@ -464,9 +465,11 @@ ablate 1v1 shipped:1v0 num_envs=2048 "$UPD1V1 total_steps=${STEPS_1V1:-9000000}"
 ship1v1() {  # the curriculum's 1v1 stage as repro1v1's, at 2,048 matches (reuse 256), and its selection
 OPPONENT_1V0=${OPPONENT_1V0:-mjx_soccer/agents/shipped/1v0.msgpack}
 given 1v0 "$OPPONENT_1V0"
-step "curriculum 1v1 (2,048 matches, 64 x 8,192, 2 seeds, ${STEPS_1V1:-9000000} steps)"
+# CT1V1=0.1 trains with HCT (hct1v1's seed 0, 2026-12-24, H200: 80.1 % at 7M against 73.2 % at 0.05 s;
+# predicted for two seeds: about 0.89x the 34,580 env steps/s at 0.05 s, about 13 minutes with the selection)
+step "curriculum 1v1 (2,048 matches, 64 x 8,192, 2 seeds, ${STEPS_1V1:-9000000} steps, control ${CT1V1:-0.05} s)"
 python3 -m mjx_soccer.curriculum root=/tmp/cur stages=1v1 $SHAPE256 total_steps=${STEPS_1V1:-9000000} \
-  num_seeds=2 $SEL 2>&1 | quiet >> "$J/curriculum.log"
+  num_seeds=2 control_timestep=${CT1V1:-0.05} $SEL 2>&1 | quiet >> "$J/curriculum.log"
 }
 anneal() {  # issue 4: the reuse-256 1v1 run levels off at 71-75 % from 7M; whether smaller steps
 # late lift the plateau. At reuse 256 they did not (forty-third session, H200: 67.5 % at 9M, the
