@@ -12,10 +12,10 @@ its own goal's centre than the ball is), which side touched the ball first, who 
 and, where the opponent touched it first, whether a player of the team was goal-side then (at
 the start of the control step of that touch).
 
-Prints who scores in each fifth of the matches ordered by the gap, in the four kick-offs of
-which side starts nearer and whether the team starts goal-side, after the first touch, and after
-the opponent's first touch with the team goal-side or not; with --json, writes those rows and
-every match's record. The matches are `evaluate`'s (the default arena at 0.05 s control, its
+Prints who scores in each fifth of the matches ordered by the gap, in the four kinds of kick-off
+by which side starts nearer (a gap of 0 counts as the team's) and whether the team starts
+goal-side, after the first touch, and after the opponent's first touch with the team goal-side
+or not; with --json, writes those rows and every match's record. The matches are `evaluate`'s (the default arena at 0.05 s control, its
 time limit), but each slot plays one match: a different sample of kick-offs from evaluate's for
 the same seed. A touch in a match's last control step (the goal's or the time limit's) is not
 seen: the env's auto-reset clears `last_hit` in that step. A match reset for non-finite physics
@@ -155,8 +155,8 @@ def main(argv: list[str] | None = None) -> int:
         return refuse(f"--json {args.json!r}: its folder {folder!r} is not a writable directory")
     t0 = time.time()
     try:
-        gap, start_side, first, side, scored, conceded, length = play(args.team, args.opponent, int(args.format[0]),
-                                                          args.matches, args.seed)
+        gap, start_side, first, side, scored, conceded, length = play(
+            args.team, args.opponent, int(args.format[0]), args.matches, args.seed)
     except (OSError, ValueError, KeyError) as e:
         return refuse(e)
     s = summarise(gap, scored, conceded, first, side, start_side)
