@@ -16,10 +16,10 @@ Prints who scores in each fifth of the matches ordered by the gap, in the four k
 by which side starts nearer (a gap of 0 counts as the team's) and whether the team starts
 goal-side, after the first touch, and after the opponent's first touch with the team goal-side
 or not; with --json, writes those rows and every match's record. The matches are `evaluate`'s
-(the default arena at 0.05 s control, its time limit), but each slot plays one match: a different sample of kick-offs from evaluate's for
-the same seed. A touch in a match's last control step (the goal's or the time limit's) is not
-seen: the env's auto-reset clears `last_hit` in that step. A match reset for non-finite physics
-counts under "time limit".
+(the default arena at 0.05 s control, its time limit), but each slot plays one match: a
+different sample of kick-offs from evaluate's for the same seed. A touch in a match's last
+control step (the goal's or the time limit's) is not seen: the env's auto-reset clears
+`last_hit` in that step. A match reset for non-finite physics counts under "time limit".
 """
 
 from __future__ import annotations
