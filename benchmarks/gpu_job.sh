@@ -467,9 +467,9 @@ OPPONENT_1V0=${OPPONENT_1V0:-mjx_soccer/agents/shipped/1v0.msgpack}
 given 1v0 "$OPPONENT_1V0"
 # CT1V1=0.1 trains with HCT (hct1v1's seed 0, 2026-12-24, H200: 80.1 % at 7M against 73.2 % at 0.05 s;
 # predicted for two seeds: about 0.89x the 34,580 env steps/s at 0.05 s, about 13 minutes with the selection)
-step "curriculum 1v1 (2,048 matches, 64 x 8,192, 2 seeds, ${STEPS_1V1:-9000000} steps, control ${CT1V1:-0.05} s)"
+step "curriculum 1v1 (2,048 matches, 64 x 8,192, 2 seeds, ${STEPS_1V1:-9000000} steps${CT1V1:+, control $CT1V1 s})"
 python3 -m mjx_soccer.curriculum root=/tmp/cur stages=1v1 $SHAPE256 total_steps=${STEPS_1V1:-9000000} \
-  num_seeds=2 control_timestep=${CT1V1:-0.05} $SEL 2>&1 | quiet >> "$J/curriculum.log"
+  num_seeds=2 ${CT1V1:+control_timestep=$CT1V1} $SEL 2>&1 | quiet >> "$J/curriculum.log"
 }
 anneal() {  # issue 4: the reuse-256 1v1 run levels off at 71-75 % from 7M; whether smaller steps
 # late lift the plateau. At reuse 256 they did not (forty-third session, H200: 67.5 % at 9M, the

@@ -68,8 +68,9 @@ def summarise(gap: np.ndarray, scored: np.ndarray, conceded: np.ndarray, first_t
     by_touch = [row(first_touch == side, first_touch=name) for side, name in ((0, "team"), (1, "opponent"),
                                                                              (-1, "none"))]
     by_side = [row((first_touch == 1) & (goal_side == side), goal_side=name) for side, name in ((1, "yes"), (0, "no"))]
-    by_kickoff = [row(((gap < 0) == (nearer == "opponent")) & (kickoff_side == side), nearer=nearer,
-                      goal_side=name) for nearer in ("opponent", "team") for side, name in ((True, "yes"), (False, "no"))]
+    starts_nearer = {"opponent": gap < 0, "team": gap >= 0}
+    by_kickoff = [row(m & (kickoff_side == side), nearer=nearer, goal_side=name)
+                  for nearer, m in starts_nearer.items() for side, name in ((True, "yes"), (False, "no"))]
     return {"all": row(np.ones(len(gap), bool)), "by_gap": by_gap, "by_kickoff": by_kickoff, "by_first_touch": by_touch,
             "opponent_first_by_goal_side": by_side, "opponent_nearer": float((gap < 0).mean())}
 
@@ -135,8 +136,11 @@ def play(spec: str, opponent_spec: str, size: int, matches: int, seed: int):
         no, none = jnp.zeros(matches, bool), jnp.full(matches, -1, jnp.int32)
         init = (s0, ~no, none, none, no, no, jnp.zeros(matches, jnp.int32))
         (_, _, first, side_then, scored, conceded, length), _ = jax.lax.scan(step, init, None, length=steps)
-        start = jax.vmap(lambda m: (kickoff_gap(kinematics(m), size), goal_side(kinematics(m), size, m.pitch)))(s0)
-        return *start, first, side_then, scored, conceded, length
+        def start(m):  # one match's kick-off: (gap, goal side)
+            k = kinematics(m)
+            return kickoff_gap(k, size), goal_side(k, size, m.pitch)
+
+        return *jax.vmap(start)(s0), first, side_then, scored, conceded, length
 
     return [np.asarray(x) for x in jax.device_get(jax.jit(rollout)(jax.random.PRNGKey(seed)))]
 
@@ -164,11 +168,10 @@ def main(argv: list[str] | None = None) -> int:
     print(f"the opponent starts nearer the ball in {s['opponent_nearer']:.1%} of them")
     print(f"{'kick-off gap (m)':<32} | {'matches':>7} | {'team scores':>11} | {'opponent scores':>15} | time limit")
     rows = [(f"{r['gap_from']:+.2f} .. {r['gap_to']:+.2f}", r) for r in s["by_gap"]]
-    rows += [(f"{r['nearer']} nearer, {'' if r['goal_side'] == 'yes' else 'not '}goal-side", r)
-             for r in s["by_kickoff"] if r["matches"]]
+    words = {"yes": "goal-side", "no": "not goal-side"}
+    rows += [(f"{r['nearer']} nearer, {words[r['goal_side']]}", r) for r in s["by_kickoff"] if r["matches"]]
     rows += [(f"first touch: {r['first_touch']}", r) for r in s["by_first_touch"] if r["matches"]]
-    rows += [(f"  and the team {'' if r['goal_side'] == 'yes' else 'not '}goal-side", r)
-             for r in s["opponent_first_by_goal_side"] if r["matches"]]
+    rows += [(f"  and the team {words[r['goal_side']]}", r) for r in s["opponent_first_by_goal_side"] if r["matches"]]
     rows += [("all", s["all"])]
     for label, r in rows:
         print(f"{label:<32} | {r['matches']:7d} | {r['scored']:11.1%} | {r['conceded']:15.1%} | {r['time_limit']:.1%}")
