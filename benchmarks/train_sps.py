@@ -5,7 +5,8 @@
 
 For each stage shape it times train_chunk (learners explore, every player's transition is
 stored, updates_per_iter TD3 updates per learner) after warm-up and learning_starts, and the
-environment alone at the same number of matches (env_sps's rollout), both in this run. In the
+environment alone at the same number of matches in the training's arena (env_sps's rollout; its
+control step too: 0.1 s in 2v2, configs/2v2.yaml's HCT), both in this run. In the
 1v1 and 2v2 shapes the away players are frozen actors of the previous stage's architecture
 (random weights): the cost of acting for an opponent does not depend on its weights.
 """
@@ -13,6 +14,7 @@ environment alone at the same number of matches (env_sps's rollout), both in thi
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import os
 import sys
 
@@ -27,6 +29,12 @@ from benchmarks.timing import bench_config, bench_trainer, positive_int, timed  
 from mjx_soccer.cli import refuse  # noqa: E402
 
 
+def training_arena(cfg) -> dict:
+    """make()'s options of a TrainConfig's training arena (its control and physics steps, contacts,
+    observation, ...), for the env-only row to time the arena the training steps."""
+    return {k: v for k, v in dataclasses.asdict(cfg.env_config()).items() if k not in ("home", "away")}
+
+
 def bench_stage(stage, args) -> dict:
     trainer = bench_trainer(stage, args.num_envs, args.batch_size, args.updates, buffer_size=args.buffer_size)
     cfg = trainer.cfg
@@ -38,9 +46,9 @@ def bench_stage(stage, args) -> dict:
         jax.block_until_ready(state["runner"])
 
     compile_s, dt = timed(chunk, args.repeats)
-    env_only = bench_mjx(stage, args.num_envs, args.iters, args.repeats, {})[0]  # the arena alone
+    env_only = bench_mjx(stage, args.num_envs, args.iters, args.repeats, training_arena(cfg))[0]
     steps = args.iters * cfg.num_envs * cfg.num_seeds
-    return dict(stage=stage, num_envs=cfg.num_envs, batch=cfg.batch_size, updates_per_iter=cfg.updates_per_iter,
+    return dict(stage=stage, control_s=cfg.control_timestep, num_envs=cfg.num_envs, batch=cfg.batch_size, updates_per_iter=cfg.updates_per_iter,
                 reuse=cfg.sample_reuse, compile_s=compile_s, env_sps=steps / dt,
                 updates_per_s=args.iters * cfg.updates_per_iter * trainer.num_learners * cfg.num_seeds / dt,
                 env_only_sps=env_only["match_sps"], learning_cost=env_only["match_sps"] / (steps / dt))
@@ -64,11 +72,11 @@ def main(argv=None) -> int:
         return refuse(e)
     dev = jax.devices()[0]
     print(f"# device: {dev.device_kind} ({dev.platform}), jax {jax.__version__}")
-    print(f"\n{'stage':>5} {'envs':>6} {'batch':>6} {'upd/it':>6} {'reuse':>6} {'compile s':>9} "
+    print(f"\n{'stage':>5} {'control s':>9} {'envs':>6} {'batch':>6} {'upd/it':>6} {'reuse':>6} {'compile s':>9} "
           f"{'env steps/s':>12} {'updates/s':>10} {'env-only/s':>12} {'env-only / training':>19}")
     for stage in stages:  # each row printed as soon as it is measured
         r = bench_stage(stage, args)
-        print(f"{r['stage']:>5} {r['num_envs']:>6} {r['batch']:>6} {r['updates_per_iter']:>6} {r['reuse']:>6.0f} "
+        print(f"{r['stage']:>5} {r['control_s']:>9g} {r['num_envs']:>6} {r['batch']:>6} {r['updates_per_iter']:>6} {r['reuse']:>6.0f} "
               f"{r['compile_s']:>9.1f} {r['env_sps']:>12,.0f} {r['updates_per_s']:>10,.0f} "
               f"{r['env_only_sps']:>12,.0f} {r['learning_cost']:>19.1f}", flush=True)
     return 0

@@ -124,8 +124,8 @@ def test_every_benchmark_runs_at_tiny_sizes(capsys, tmp_path):
     tiny = ["--num-envs", "8", "--batch-size", "16", "--updates", "2", "--iters", "2", "--repeats", "1"]
     assert train_sps.main(["--stages", "1v1", *tiny, "--buffer-size", "1000"]) == 0
     row = _table_row(capsys.readouterr().out, "1v1")
-    cells = [_number(c) for c in row[1:]]  # envs, batch, upd/it, reuse, compile s, env steps/s, ...
-    assert cells[:4] == [8, 16, 2, 4] and cells[4] >= 0 and all(c > 0 for c in cells[5:]), row
+    cells = [_number(c) for c in row[1:]]  # control s, envs, batch, upd/it, reuse, compile s, env steps/s, ...
+    assert cells[:5] == [0.05, 8, 16, 2, 4] and cells[5] >= 0 and all(c > 0 for c in cells[6:]), row
     profile_json = str(tmp_path / "p.jsonl")
     assert train_profile.main(["--stage", "1v0", *tiny, "--buffer-size", "1000", "--json", profile_json]) == 0
     r = json.loads((tmp_path / "p.jsonl").read_text())
@@ -154,6 +154,17 @@ def test_every_benchmark_runs_at_tiny_sizes(capsys, tmp_path):
     # goal-side is recorded exactly where the opponent touched first
     assert [g >= 0 for g in m["goal_side_at_opponent_touch"]] == [t == 1 for t in m["first_touch"]]
     assert sum(g["matches"] for g in r["by_kickoff"]) == 6 and len(m["goal_side_at_kickoff"]) == 6
+
+
+def test_train_sps_times_the_env_alone_in_the_training_s_arena():
+    """The env-only row plays the arena the training steps: 2v2 at its stage file's HCT (0.1 s),
+    so env-only / training compares like with like; a given control step reaches both."""
+    from benchmarks.timing import bench_config
+    for stage, overrides, control in (("2v2", (), 0.1), ("2v2", ("control_timestep=0.05",), 0.05), ("1v1", (), 0.05)):
+        cfg = bench_config(stage, 8, 16, 2, overrides=overrides)
+        arena = train_sps.training_arena(cfg)
+        assert arena["control_timestep"] == control
+        assert EnvConfig(home=cfg.teams[0], away=cfg.teams[1], **arena) == cfg.env_config()
 
 
 def test_kickoff_races_rows_by_gap_and_first_touch():
