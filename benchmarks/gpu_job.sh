@@ -50,7 +50,10 @@
 #               against shipped:1v0, 9M steps, no selection. About 8 minutes.
 #   ship1v1     issue 4 and 6: the curriculum's 1v1 stage at the authors' reuse of 256 (2,048 matches),
 #               2 seeds, against the shipped 1v0 agent, and its selection. Ran 2026-12-23 (forty-third
-#               session, H200, 14.1 minutes): its selected team is shipped:1v1 since. CT1V1=0.1: with HCT.
+#               session, H200, 14.1 minutes, at 0.05 s): its selected team is shipped:1v1 since. Without
+#               CT1V1 the stage's default control step (HCT, 0.1 s, since 2026-12-24; ran then with
+#               STEPS_1V1=5000000 CT1V1=0.1, H200, 7.7 minutes: 77.4 / 76.5 %, its selection 79.9 %);
+#               CT1V1=0.05 repeats the 2026-12-23 run.
 #   anneal      issue 4: anneal_lr=true (the learning rates decay linearly to the last iteration)
 #               in 2v2 with HCT against OLD1V1 (46.1 / 45.8 % at 8M) and in 1v1 at the curriculum's
 #               reuse 128 against shipped:1v0 (68.6 %). About 9 minutes on an H200. (Its 1v1 run
@@ -175,6 +178,8 @@ SHAPE256="num_envs=2048 $UPD1V1"  # 1v1 at the authors' sample reuse of 256 (shi
 # gamma1v1; reuse1v1 names num_envs in its run's folder instead), total_steps apart
 SHAPE2V2="num_envs=4096 batch_size=8192 updates_per_iter=32 $CADENCE"  # its
 # 2v2 stage (repro2v2's and ablate2v2's baseline; trained at 0.1 s), total_steps apart
+AT005="control_timestep=0.05"  # the 1v1 stage's control step until 2026-12-24 (configs/1v1.yaml: HCT, 0.1 s,
+# since): the 1v1 plans below pass it, so that they repeat the runs they record and compare with them
 TR0="python3 -m mjx_soccer.train eval_every=2000000 snapshot_every=80000 num_envs=4096"  # the long runs' settings
 TR="$TR0 batch_size=8192"  # target2v2, target1v1, twoseeds1v1, startup; fast1v1 gives $TR0 its own batch size
 
@@ -189,7 +194,7 @@ CUR="python3 -m mjx_soccer.curriculum root=/tmp/cur $CADENCE $SEL"
 step "curriculum 1v0 (defaults: 1,024 matches, 64 x 4,096, 8M steps)"
 $CUR stages=1v0 2>&1 | quiet >> "$J/curriculum.log"
 step "curriculum 1v1 (4,096 matches, 64 x 8,192, 9M steps)"
-$CUR stages=1v1 num_envs=4096 batch_size=8192 updates_per_iter=64 total_steps=9000000 2>&1 | quiet >> "$J/curriculum.log"
+$CUR stages=1v1 num_envs=4096 batch_size=8192 updates_per_iter=64 total_steps=9000000 $AT005 2>&1 | quiet >> "$J/curriculum.log"
 step "curriculum 2v2 (HCT 0.1 s, 4,096 matches, 32 x 8,192, 12M steps)"
 $CUR stages=2v2 control_timestep=0.1 num_envs=4096 batch_size=8192 updates_per_iter=32 total_steps=12000000 \
   2>&1 | quiet >> "$J/curriculum.log"
@@ -249,7 +254,7 @@ repro() {  # issues 4 and 6: the curriculum with three-step targets (the default
 STEPS_1V0=${STEPS_1V0:-3000000} STEPS_1V1=${STEPS_1V1:-9000000} STEPS_2V2=${STEPS_2V2:-10000000}
 SEEDS_1V0=${SEEDS_1V0:-2} SEEDS_1V1=${SEEDS_1V1:-1} SEEDS_2V2=${SEEDS_2V2:-1}
 CUR="python3 -m mjx_soccer.curriculum root=/tmp/cur eval_every=1000000 $SEL ${FAST:-}"
-S1V1="num_envs=4096 batch_size=8192 updates_per_iter=64 total_steps=$STEPS_1V1 snapshot_every=80000"  # also the ablation's
+S1V1="num_envs=4096 batch_size=8192 updates_per_iter=64 total_steps=$STEPS_1V1 snapshot_every=80000 $AT005"  # also the ablation's
 if ! given 1v0 "${OPPONENT_1V0:-}"; then
   step "curriculum 1v0 (1,024 matches, 64 x 4,096, $SEEDS_1V0 seeds, $STEPS_1V0 steps, n_step=3, overrides '${FAST:-}')"
   $CUR stages=1v0 num_seeds=$SEEDS_1V0 total_steps=$STEPS_1V0 snapshot_every=40000 2>&1 | quiet >> "$J/curriculum.log"
@@ -274,7 +279,7 @@ repro1v1() {  # issue 6 over two sessions, first half: the curriculum's 1v1 stag
 local n=${SEEDS_1V1:-2}
 OPPONENT_1V0=${OPPONENT_1V0:-mjx_soccer/agents/shipped/1v0.msgpack}
 given 1v0 "$OPPONENT_1V0"
-local S="$SHAPE1V1 total_steps=${STEPS_1V1:-9000000} num_seeds=$n"
+local S="$SHAPE1V1 total_steps=${STEPS_1V1:-9000000} num_seeds=$n $AT005"
 step "curriculum 1v1 (4,096 matches, 64 x 8,192, $n seeds, ${STEPS_1V1:-9000000} steps, n_step=3)"
 python3 -m mjx_soccer.curriculum root=/tmp/cur stages=1v1 $S $SEL 2>&1 | quiet >> "$J/curriculum.log"
 for set in es=false reward=sparse; do
@@ -287,7 +292,7 @@ ablate1v1() {  # issue 6's 1v1 ablations for a session with under 15 minutes of 
 # selection) in the shape of that curriculum's 1v1 stage (one seed, ES, dense: 68.6 % at 9M,
 # RESULTS.md 2026-12-23), so that stage is the baseline. About 5.5 minutes a run (H100)
 for set in es=false reward=sparse; do
-  ablate 1v1 shipped:1v0 $set "$SHAPE1V1 total_steps=${STEPS_1V1:-9000000}"
+  ablate 1v1 shipped:1v0 $set "$SHAPE1V1 total_steps=${STEPS_1V1:-9000000} $AT005"
 done
 }
 
@@ -322,7 +327,7 @@ ablate 2v2 $OLD1V1 "control_timestep=0.1 seed=1" "$S"
 ablations() {  # issue 6's ablations, each stage against the shipped opponents (a bare machine has no
   # earlier stage): 1v1 with and without ES; 2v2 with and without HCT; 1v1 with the sparse reward
 # STEPS_1V1, STEPS_2V2 as in repro (9M, 10M)
-S1V1="num_envs=4096 batch_size=8192 updates_per_iter=64 total_steps=${STEPS_1V1:-9000000} eval_every=1000000"
+S1V1="num_envs=4096 batch_size=8192 updates_per_iter=64 total_steps=${STEPS_1V1:-9000000} eval_every=1000000 $AT005"
 S2V2="num_envs=4096 batch_size=8192 updates_per_iter=32 total_steps=${STEPS_2V2:-10000000} eval_every=1000000"
 ablate 1v1 shipped:1v0 es=true "$S1V1"
 ablate 1v1 shipped:1v0 es=false "$S1V1"
@@ -379,7 +384,7 @@ v1pair() {  # issues 4, 6: the authors plan with features=v1 (2026-12-21, H200: 
   # 99.6 % after 3M steps, then 1v1 at 65 % after 8.1M against that 100 % agent; the v1 1v1 run's
   # 76 % was against a 70 % one), so that both 1v1 runs face a 1v0 agent selected the same way
 step "curriculum 1v0 -> 1v1 with features=v1 under /tmp/v1 (the authors plan's shapes)"
-python3 -m mjx_soccer.curriculum root=/tmp/v1 stages=1v0,1v1 features=v1 eval_every=1000000 $SEL \
+python3 -m mjx_soccer.curriculum root=/tmp/v1 stages=1v0,1v1 features=v1 eval_every=1000000 1v1.$AT005 $SEL \
   1v0.num_seeds=2 1v0.total_steps=3000000 1v0.snapshot_every=40000 1v1.num_envs=4096 1v1.batch_size=8192 \
   1v1.updates_per_iter=64 1v1.total_steps=9000000 1v1.snapshot_every=80000 2>&1 | quiet >> "$J/curriculum.log"
 }
@@ -389,7 +394,7 @@ authors() {  # issues 4, 6: features=authors (2026-12-18: the authors' wrapper's
   # 1v0 -> select -> 1v1 -> select, shaped as repro's v1 runs (1v0: 2 seeds, 3M steps: 65.8-99.8 %
   # a seed; 1v1: 9M steps against shipped:1v0: 75 %); predicted: 1v1 closer to the paper's 82.5 %
 step "curriculum 1v0 -> 1v1 with features=authors under /tmp/authors (1v0: 2 seeds, 3M steps; 1v1: 4,096 x 8,192 x 64, 9M steps)"
-python3 -m mjx_soccer.curriculum root=/tmp/authors stages=1v0,1v1 features=authors eval_every=1000000 $SEL \
+python3 -m mjx_soccer.curriculum root=/tmp/authors stages=1v0,1v1 features=authors eval_every=1000000 1v1.$AT005 $SEL \
   1v0.num_seeds=2 1v0.total_steps=3000000 1v0.snapshot_every=40000 1v1.num_envs=4096 1v1.batch_size=8192 \
   1v1.updates_per_iter=64 1v1.total_steps=9000000 1v1.snapshot_every=80000 2>&1 | quiet >> "$J/curriculum.log"
 }
@@ -409,7 +414,7 @@ $TR stage=2v2 opponent=shipped:1v1 control_timestep=0.1 updates_per_iter=32 tota
 target1v1() {
 local s1=${STEPS_1V1:-16000000}
 step "1v1 against shipped:1v0 (4,096 matches, 64 x 8,192, $s1 steps), then its selection"
-$TR stage=1v1 opponent=shipped:1v0 updates_per_iter=64 total_steps=$s1 run_dir=/tmp/cur/1v1 ${FAST:-} \
+$TR stage=1v1 opponent=shipped:1v0 updates_per_iter=64 total_steps=$s1 $AT005 run_dir=/tmp/cur/1v1 ${FAST:-} \
   2>&1 | quiet >> "$J/curriculum.log"
 [ "${SELECT:-1}" = 1 ] && select_run 1v1
 }
@@ -419,7 +424,7 @@ fast1v1() {  # issues 3, 4: 1v1 in speed1v1's deciding shape (bf16 updates, 1/12
   # speed1v1 and target1v1 (the float32 runs' shape) to see whether it learns as well. Its
   # evaluations and selection play in dm_control's 0.005 s arena (eval_physics_timestep)
 step "1v1 against shipped:1v0 with bf16 and 1/120 s at 4,096 x (32,768 x 16), 16M steps, then its selection"
-$TR0 stage=1v1 opponent=shipped:1v0 batch_size=32768 updates_per_iter=16 compute_dtype=bfloat16 \
+$TR0 stage=1v1 opponent=shipped:1v0 batch_size=32768 updates_per_iter=16 compute_dtype=bfloat16 $AT005 \
   physics_timestep=1/120 eval_physics_timestep=0.005 total_steps=16000000 run_dir=/tmp/cur/fast1v1 2>&1 | quiet >> "$J/curriculum.log"
 [ "${SELECT:-1}" = 1 ] && select_run fast1v1
 }
@@ -434,7 +439,7 @@ step "train_profile 1v1 4,096 x (8,192 x 64) chunks: bf16 and 1/120 s, then neit
   $P --parts chunk
 } 2>&1 | quiet >> "$J/profile.log"
 step "1v1 against shipped:1v0 with bf16 and 1/120 s at 4,096 x (8,192 x 64), 9M steps, then its selection"
-$TR stage=1v1 opponent=shipped:1v0 updates_per_iter=64 compute_dtype=bfloat16 physics_timestep=1/120 \
+$TR stage=1v1 opponent=shipped:1v0 updates_per_iter=64 compute_dtype=bfloat16 physics_timestep=1/120 $AT005 \
   eval_physics_timestep=0.005 total_steps=9000000 run_dir=/tmp/cur/fast64 2>&1 | quiet >> "$J/curriculum.log"
 [ "${SELECT:-1}" = 1 ] && select_run fast64
 }
@@ -459,14 +464,14 @@ reuse1v1() {  # issue 4: 1v1 at the authors' sample reuse, 256 transitions into 
 # 9M, 51,200 env steps/s, H100). Predicted: the chunk's time is mostly its update samples, which
 # stay 524,288 an iteration, so about 0.55x the env steps/s (about 7 minutes) and more success at
 # each 1M than the baseline's; whether 9M passes 82.5 % is the question
-ablate 1v1 shipped:1v0 num_envs=2048 "$UPD1V1 total_steps=${STEPS_1V1:-9000000}"
+ablate 1v1 shipped:1v0 num_envs=2048 "$UPD1V1 total_steps=${STEPS_1V1:-9000000} $AT005"
 }
 
 ship1v1() {  # the curriculum's 1v1 stage as repro1v1's, at 2,048 matches (reuse 256), and its selection
 OPPONENT_1V0=${OPPONENT_1V0:-mjx_soccer/agents/shipped/1v0.msgpack}
 given 1v0 "$OPPONENT_1V0"
-# CT1V1=0.1 trains with HCT (hct1v1's seed 0, 2026-12-24, H200: 80.1 % at 7M against 73.2 % at 0.05 s;
-# predicted for two seeds: about 0.89x the 34,580 env steps/s at 0.05 s, about 13 minutes with the selection)
+# HCT by default (configs/1v1.yaml; hct1v1's seed 0, 2026-12-24, H200: 80.1 % at 7M against 73.2 % at
+# 0.05 s; two seeds to 5M: 31,589 env steps/s, 0.91x the 34,580 at 0.05 s); CT1V1 sets the control step
 step "curriculum 1v1 (2,048 matches, 64 x 8,192, 2 seeds, ${STEPS_1V1:-9000000} steps${CT1V1:+, control $CT1V1 s})"
 python3 -m mjx_soccer.curriculum root=/tmp/cur stages=1v1 $SHAPE256 total_steps=${STEPS_1V1:-9000000} \
   num_seeds=2 ${CT1V1:+control_timestep=$CT1V1} $SEL 2>&1 | quiet >> "$J/curriculum.log"
@@ -478,7 +483,7 @@ anneal() {  # issue 4: the reuse-256 1v1 run levels off at 71-75 % from 7M; whet
 # against OLD1V1) and 1v1 (H100: 68.6 %). Predicted: below the baselines to about 4M (half the
 # rate at mid-run; so it mostly was in 2v2 to 6.1M), above them from 7M. About 5 and 4 minutes (H200)
 ablate 2v2 $OLD1V1 "control_timestep=0.1 anneal_lr=true" "$SHAPE2V2 total_steps=${STEPS_2V2:-8000000}"
-ablate 1v1 shipped:1v0 anneal_lr=true "$SHAPE1V1 total_steps=${STEPS_1V1:-9000000}"
+ablate 1v1 shipped:1v0 anneal_lr=true "$SHAPE1V1 total_steps=${STEPS_1V1:-9000000} $AT005"
 }
 steps1v1() {  # issue 4: whether the reuse-256 runs' plateau (70.9-74.4 % at 9M in three runs, 2026-12-23)
 # is the count of gradient steps: 281k steps of 8,192 in 9M env steps, where the authors took 9M
@@ -486,7 +491,7 @@ steps1v1() {  # issue 4: whether the reuse-256 runs' plateau (70.9-74.4 % at 9M 
 # env steps/s (the updates are bound by kernel launches: twice as many at half the size), and
 # more success per env step than reuse1v1 if the step count is what holds the plateau
 ablate 1v1 shipped:1v0 "num_envs=2048 batch_size=4096 updates_per_iter=128" \
-  "$CADENCE total_steps=${STEPS_1V1:-9000000}"
+  "$CADENCE total_steps=${STEPS_1V1:-9000000} $AT005"
 }
 lr1v1() {  # issue 4: whether the reuse-256 runs' plateau (70.9-74.4 % at 9M in three runs at the
 # 3e-4 default, 2026-12-23) is the learning rate: 3e-4 was chosen in 1v0 at batch 4,096 (square-root
@@ -497,7 +502,7 @@ lr1v1() {  # issue 4: whether the reuse-256 runs' plateau (70.9-74.4 % at 9M in 
 # LR1V1 (a comma list, one seed per rate) varies it: LR1V1=6e-4 is one seed (about 5.5 minutes)
 local lrs=${LR1V1:-6e-4,1e-3}
 local commas=${lrs//[^,]/}
-ablate 1v1 shipped:1v0 "num_seeds=$((${#commas} + 1)) lr_per_seed=$lrs" "$SHAPE256 total_steps=${STEPS_1V1:-9000000}"
+ablate 1v1 shipped:1v0 "num_seeds=$((${#commas} + 1)) lr_per_seed=$lrs" "$SHAPE256 total_steps=${STEPS_1V1:-9000000} $AT005"
 }
 hct1v1() {  # issue 4: whether the higher control timestep, worth 10 points in 2v2 (2026-12-23), lifts the
 # 1v1 plateau (70.9-74.4 % at 9M in three reuse-256 runs; learning rates 6e-4 and 1e-3: the same,
@@ -514,14 +519,14 @@ gamma1v1() {  # issue 4: HCT at gamma 0.99 discounts a goal 60 control steps (6 
 # 0.05 s gives the 0.1 s horizon in game time without the action repeat; one seed (seed 0, as
 # reuse1v1's run alone: 71.1 % at 9M, 385 s). Predicted: reuse1v1's speed (29,100 env steps/s)
 # and, if the horizon is the lever, more success than 71.1 % from the middle of the run
-ablate 1v1 shipped:1v0 "gamma=${GAMMA1V1:-0.995}" "$SHAPE256 total_steps=${STEPS_1V1:-9000000}"
+ablate 1v1 shipped:1v0 "gamma=${GAMMA1V1:-0.995}" "$SHAPE256 total_steps=${STEPS_1V1:-9000000} $AT005"
 }
 share1v1() {  # issue 4: 1v1 with three quarters of each batch from the 1v0 opponent's buffer
 # (es_share=0.75; the paper's ES: half), otherwise as the 2026-12-23 curriculum's 1v1 (68.6 % at 9M,
 # H100; es=false 17.9 %, so the shared part carries most of the learning), against shipped:1v0,
 # no selection. Predicted: the same env steps/s (the batch size stays), faster early learning;
 # whether the plateau rises is the question. About 5.5 minutes
-ablate 1v1 shipped:1v0 es_share=0.75 "$SHAPE1V1 total_steps=${STEPS_1V1:-9000000}"
+ablate 1v1 shipped:1v0 es_share=0.75 "$SHAPE1V1 total_steps=${STEPS_1V1:-9000000} $AT005"
 }
 
 reuse2v2() {  # issue 4: target2v2 (71.0 % at 8M and 10M, flat from 8M; reuse 64, 34,198 env steps/s,
@@ -548,7 +553,7 @@ twoseeds1v1() {  # issue 4's 1v1 target (>= 82.5 % in <= 10 minutes) with two se
   # authors1v1, 2026-12-22, H200), then the selection over both seeds' snapshots; 2 seeds ran 67k
   # env steps/s together (2026-12-21, H200)
 step "1v1 against shipped:1v0, 2 seeds (4,096 matches each, 64 x 8,192, 9M steps each), then its selection"
-$TR stage=1v1 opponent=shipped:1v0 updates_per_iter=64 num_seeds=2 total_steps=9000000 run_dir=/tmp/cur/1v1s2 \
+$TR stage=1v1 opponent=shipped:1v0 updates_per_iter=64 num_seeds=2 total_steps=9000000 $AT005 run_dir=/tmp/cur/1v1s2 \
   2>&1 | quiet >> "$J/curriculum.log"
 [ "${SELECT:-1}" = 1 ] && select_run 1v1s2
 }
@@ -556,7 +561,7 @@ $TR stage=1v1 opponent=shipped:1v0 updates_per_iter=64 num_seeds=2 total_steps=9
 authors1v1() {  # issues 4, 6: the authors' observation against the opponent the v1 1v1 run faced (the
   # shipped 1v0 agent, trained with v1, acting on its own observation); predicted: above v1's 75 % at 9M
 step "1v1 features=authors against shipped:1v0 (4,096 matches, 64 x 8,192, 9M steps), then its selection"
-$TR stage=1v1 opponent=shipped:1v0 features=authors updates_per_iter=64 total_steps=9000000 \
+$TR stage=1v1 opponent=shipped:1v0 features=authors updates_per_iter=64 total_steps=9000000 $AT005 \
   run_dir=/tmp/cur/authors1v1 2>&1 | quiet >> "$J/curriculum.log"
 [ "${SELECT:-1}" = 1 ] && { select_run authors1v1
   step "payoff: the shipped v1 1v1 agent against authors1v1's selection, each on its own observation"

@@ -100,11 +100,13 @@ def bench_trainer(stage: str, num_envs: int, batch_size: int, updates: int, *, n
 
 def bench_config(stage: str, num_envs: int, batch_size: int, updates: int, *, num_seeds: int = 1,
                  buffer_size: int | None = None, overrides=()):
-    """bench_trainer's TrainConfig (ConfigError, a ValueError, naming a bad setting)."""
+    """bench_trainer's TrainConfig (ConfigError, a ValueError, naming a bad setting). Every shape
+    trains at the paper's 0.05 s control step unless an override names another (the 1v1 and 2v2
+    stage files train with HCT, 0.1 s), so that rows of any stage compare with the earlier ones."""
     from mjx_soccer.config import parse_overrides
 
     tokens = [f"stage={stage}", f"num_envs={num_envs}", f"batch_size={batch_size}", f"updates_per_iter={updates}",
               f"num_seeds={num_seeds}", *([f"buffer_size={buffer_size}"] if buffer_size else []),
-              "random_steps=0", "learning_starts=0", f"total_steps={num_envs * 1000}"]
+              "random_steps=0", "learning_starts=0", f"total_steps={num_envs * 1000}", "control_timestep=0.05"]
     given = {t.partition("=")[0] for t in overrides}  # an override replaces the shape's own setting
     return parse_overrides([t for t in tokens if t.partition("=")[0] not in given] + list(overrides))

@@ -5,8 +5,9 @@
 
 For each stage shape it times train_chunk (learners explore, every player's transition is
 stored, updates_per_iter TD3 updates per learner) after warm-up and learning_starts, and the
-environment alone at the same number of matches in the training's arena (env_sps's rollout; its
-control step too: 0.1 s in 2v2, configs/2v2.yaml's HCT), both in this run. In the
+environment alone at the same number of matches in the training's arena (env_sps's rollout, at
+the same control step), both in this run. Both play the paper's 0.05 s control step unless
+--control-timestep names another (0.1: HCT, the 1v1 and 2v2 stage files' default). In the
 1v1 and 2v2 shapes the away players are frozen actors of the previous stage's architecture
 (random weights): the cost of acting for an opponent does not depend on its weights.
 """
@@ -27,6 +28,7 @@ configure_cpu_threads()
 from benchmarks.env_sps import bench_mjx  # noqa: E402
 from benchmarks.timing import bench_config, bench_trainer, positive_int, timed  # noqa: E402
 from mjx_soccer.cli import refuse  # noqa: E402
+from mjx_soccer.config import parse_number  # noqa: E402
 
 
 def training_arena(cfg) -> dict:
@@ -36,7 +38,8 @@ def training_arena(cfg) -> dict:
 
 
 def bench_stage(stage, args) -> dict:
-    trainer = bench_trainer(stage, args.num_envs, args.batch_size, args.updates, buffer_size=args.buffer_size)
+    trainer = bench_trainer(stage, args.num_envs, args.batch_size, args.updates, buffer_size=args.buffer_size,
+                            overrides=_overrides(args))
     cfg = trainer.cfg
     state = {"runner": trainer.init(jax.random.PRNGKey(0))}
     opponents = trainer.random_opponents(jax.random.PRNGKey(1)) if trainer.num_opponents else None
@@ -54,6 +57,10 @@ def bench_stage(stage, args) -> dict:
                 env_only_sps=env_only["match_sps"], learning_cost=env_only["match_sps"] / (steps / dt))
 
 
+def _overrides(args) -> tuple[str, ...]:
+    return (f"control_timestep={args.control_timestep}",)
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--stages", default="1v0,1v1,2v2")
@@ -61,13 +68,16 @@ def main(argv=None) -> int:
     p.add_argument("--batch-size", type=positive_int, default=4096)
     p.add_argument("--updates", type=positive_int, default=64, help="updates per iteration per learner")
     p.add_argument("--buffer-size", type=positive_int, default=1_000_000)
+    p.add_argument("--control-timestep", type=parse_number, default=0.05,
+                   help="seconds per action of the training and the env-only row (0.1: HCT)")
     p.add_argument("--iters", type=positive_int, default=20, help="iterations per timed chunk")
     p.add_argument("--repeats", type=positive_int, default=3)
     args = p.parse_args(argv)
     stages = [s for s in args.stages.split(",") if s]
     try:  # every stage's settings checked before any is compiled
         for stage in stages:
-            bench_config(stage, args.num_envs, args.batch_size, args.updates, buffer_size=args.buffer_size)
+            bench_config(stage, args.num_envs, args.batch_size, args.updates, buffer_size=args.buffer_size,
+                         overrides=_overrides(args))
     except ValueError as e:  # ConfigError
         return refuse(e)
     dev = jax.devices()[0]

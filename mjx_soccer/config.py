@@ -132,8 +132,8 @@ class TrainConfig:
     equal parts (the rest from the learner's own); None: the paper's equal split over the own
     and every opponent's buffer (1v1: 1/2, 2v2: 2/3). Not the paper's: a lever to try."""
     control_timestep: float = 0.05
-    """Seconds per action in training; configs/2v2.yaml sets 0.1, the paper's HCT (evaluations play
-    at eval_control_timestep)."""
+    """Seconds per action in training; configs/1v1.yaml and 2v2.yaml set 0.1, the paper's HCT
+    (evaluations play at eval_control_timestep)."""
     physics_timestep: float = 0.005
     ls_iterations: int = EnvConfig.ls_iterations
     """Line-search iterations of the arena's solver (EnvConfig's option: 2; runs before

@@ -157,10 +157,11 @@ def test_every_benchmark_runs_at_tiny_sizes(capsys, tmp_path):
 
 
 def test_train_sps_times_the_env_alone_in_the_training_s_arena():
-    """The env-only row plays the arena the training steps: 2v2 at its stage file's HCT (0.1 s),
-    so env-only / training compares like with like; a given control step reaches both."""
+    """The env-only row plays the arena the training steps, at the paper's 0.05 s control step in
+    every stage (the stage files' HCT, 0.1 s, only when named), so env-only / training compares
+    like with like and rows compare with earlier ones."""
     from benchmarks.timing import bench_config
-    for stage, overrides, control in (("2v2", (), 0.1), ("2v2", ("control_timestep=0.05",), 0.05), ("1v1", (), 0.05)):
+    for stage, overrides, control in (("2v2", (), 0.05), ("1v1", (), 0.05), ("2v2", ("control_timestep=0.1",), 0.1)):
         cfg = bench_config(stage, 8, 16, 2, overrides=overrides)
         arena = train_sps.training_arena(cfg)
         assert arena["control_timestep"] == control
@@ -257,6 +258,7 @@ def test_payoff_sps_names_a_bad_arena_option(capsys):
     (env_sps.main, ["--set", "home=3"], "env option 'home' is not allowed here: the team sizes come from the scenario"),
     (env_sps.main, ["--scenarios", "1v1", "--against", "cone=round"], "cone='round' is not allowed"),
     (train_sps.main, ["--stages", "1v0,3v3"], "stage='3v3' is not allowed"),
+    (train_sps.main, ["--control-timestep", "0.033"], "control_timestep=0.033 is not allowed"),
     (train_sps.main, ["--batch-size", "100000000"], "batch_size"),
     (train_profile.main, ["--set", "colour=red"], "unknown key 'colour'"),
     (train_profile.main, ["--set", "num_envs=abc"], "num_envs='abc' is not allowed"),

@@ -369,15 +369,16 @@ def test_shipped_agents_are_the_default_opponents():
         assert net.n_opponents == away - 1 and net.n_teammates == 0 and features == "authors"
 
 
-def test_stage_files_set_hct_in_2v2_and_a_stage_key_overrides_one_stage():
-    """configs/2v2.yaml trains 2v2 with the paper's HCT (0.1 s) and every stage evaluates at 0.05 s;
-    `2v2.control_timestep=0.05` turns it off for 2v2 alone, a shared key sets every stage."""
+def test_stage_files_set_hct_in_1v1_and_2v2_and_a_stage_key_overrides_one_stage():
+    """configs/1v1.yaml and 2v2.yaml train with HCT (0.1 s), 1v0 at 0.05 s, and every stage
+    evaluates at 0.05 s; `2v2.control_timestep=0.05` turns it off for 2v2 alone, a shared key sets
+    every stage."""
     def steps(tokens):
         _, train, _ = curriculum.parse(["root=/tmp/unused", *tokens])
         return {s: (c.control_timestep, c.eval_env_config().control_timestep) for s, c in train.items()}
-    assert steps([]) == {"1v0": (0.05, 0.05), "1v1": (0.05, 0.05), "2v2": (0.1, 0.05)}
-    assert steps(["2v2.control_timestep=0.05"])["2v2"] == (0.05, 0.05)
-    assert steps(["control_timestep=0.1"]) == {s: (0.1, 0.05) for s in ("1v0", "1v1", "2v2")}
+    assert steps([]) == {"1v0": (0.05, 0.05), "1v1": (0.1, 0.05), "2v2": (0.1, 0.05)}
+    assert steps(["2v2.control_timestep=0.05"]) == {"1v0": (0.05, 0.05), "1v1": (0.1, 0.05), "2v2": (0.05, 0.05)}
+    assert steps(["control_timestep=0.05"]) == {s: (0.05, 0.05) for s in ("1v0", "1v1", "2v2")}
     assert parse_overrides(["stage=2v2", "preset=smoke"]).control_timestep == 0.1
 
 
