@@ -23,9 +23,9 @@ B="python3 benchmarks/env_sps.py --steps 40 --repeats 2 --dm-control-steps 0 --j
 collect() {  # the job's logs and every stage's small files, as one $OUT/job.tgz (the device
   # tool returns at most 8 files): logs, the GIF, curriculum.json, each stage's config, metrics,
   # TensorBoard events, selection, selected agent, final policy and payoffs run in a stage's
-  # folder (vs_v1/; no checkpoints or snapshots)
+  # folder (vs_v1/, vs_shipped/; no checkpoints or snapshots)
   tar czf "$OUT/.job.tgz" --ignore-failed-read -C /tmp $(cd /tmp && ls job/*.log job/*.jsonl 2>/dev/null) job/video \
-    $(cd /tmp && ls -d {cur,authors,v1,bf16}/curriculum.json {cur,authors,v1,bf16}/*/{config.json,layout.json,metrics.jsonl,sessions.jsonl,selection.json,selected.msgpack,final_policy.msgpack,tensorboard,vs_v1} 2>/dev/null) \
+    $(cd /tmp && ls -d {cur,authors,v1,bf16}/curriculum.json {cur,authors,v1,bf16}/*/{config.json,layout.json,metrics.jsonl,sessions.jsonl,selection.json,selected.msgpack,final_policy.msgpack,tensorboard,vs_v1,vs_shipped} 2>/dev/null) \
     2>/dev/null
   mv "$OUT/.job.tgz" "$OUT/job.tgz"
   return 0
