@@ -54,8 +54,9 @@
 #               CT1V1 the stage's default control step (HCT, 0.1 s, since 2026-12-24; ran then with
 #               STEPS_1V1=5000000 CT1V1=0.1, H200, 7.7 minutes: 77.4 / 76.5 %, its selection 79.9 %);
 #               CT1V1=0.05 repeats the 2026-12-23 run. Then the selection's payoffs against
-#               shipped:1v1 (2v2 as a team, 1v1 against each agent; 1,000 matches): whether it ships;
-#               and its success against the 1v0 agent in 1,000 fresh matches (issue 4's figure).
+#               shipped:1v1 (2v2 as a team, 1v1 against each agent; 1,000 matches): whether it ships.
+#               The selection's hold-out (selection.json, selected.holdout) is its success against the
+#               1v0 agent on fresh kick-offs (issue 4's figure without the top-5 % filter's bias).
 #               At 9M with HCT about 12 minutes on an H200.
 #   anneal      issue 4: anneal_lr=true (the learning rates decay linearly to the last iteration)
 #               in 2v2 with HCT against OLD1V1 (46.1 / 45.8 % at 8M) and in 1v1 at the curriculum's
@@ -486,10 +487,6 @@ python3 -m mjx_soccer.evaluate /tmp/cur/1v1 shipped:1v1 format=2v2 teams=given e
   out=/tmp/cur/1v1/vs_shipped/2v2 2>&1 | quiet >> "$J/curriculum.log"
 python3 -m mjx_soccer.evaluate /tmp/cur/1v1 shipped:1v1@0 shipped:1v1@1 format=1v1 episodes=1000 \
   out=/tmp/cur/1v1/vs_shipped/1v1 2>&1 | quiet >> "$J/curriculum.log"
-# and its success against the 1v0 agent in 1,000 fresh matches (seed 1): the selection's own figure
-# is the best of its pool's noisy ones (2026-12-24's: 79.9 % there, 76.0 % of 500 other kick-offs)
-python3 -m mjx_soccer.evaluate /tmp/cur/1v1 opponent=$OPPONENT_1V0 format=1v1 episodes=1000 seed=1 \
-  out=/tmp/cur/1v1/vs_shipped/1v0 2>&1 | quiet >> "$J/curriculum.log"
 }
 anneal() {  # issue 4: the reuse-256 1v1 run levels off at 71-75 % from 7M; whether smaller steps
 # late lift the plateau. At reuse 256 they did not (forty-third session, H200: 67.5 % at 9M, the

@@ -12,7 +12,7 @@ best 2v2 team.
 Every key of the training command applies to all stages (`preset=smoke`, `num_seeds=5`,
 `es=false`, ...); `STAGE.key=value` applies to one stage only (`2v2.control_timestep=0.05`
 trains 2v2 without the paper's HCT, its stage file's default); the selection's keys
-(task_episodes, payoff_episodes, max_finalists, top_fraction, slots) apply to every selection. Running the command again resumes: finished stages and
+(task_episodes, payoff_episodes, max_finalists, top_fraction, slots, holdout) apply to every selection. Running the command again resumes: finished stages and
 selections are kept, an interrupted stage resumes from its last checkpoint.
 """
 

@@ -53,7 +53,16 @@ def test_curriculum_runs_every_stage_and_selection(curriculum_run):
         assert a.shape == (c, c) and np.allclose(a, -a.T)
         assert rep["selected"]["name"] in rep["candidates"]
         assert set(rep["finalists"]) <= set(rep["pareto"]) <= set(rep["filter"]["passed"])
-    assert any("selected" in line for line in log)
+        # The hold-out: each distinct selected unit, on fresh kick-offs, in the pool call's 2 x 8
+        # matches shared among them, beside its pool figure.
+        pool = {u["name"]: u["success_rate"] for u in rep["pool"]}
+        held = rep["selected"]["holdout"]
+        assert [h["name"] for h in held] == list(dict.fromkeys(rep["selected"]["units"]))
+        assert sum(h["episodes"] for h in held) == 2 * 8
+        for h in held:
+            assert h["pool_success_rate"] == pool[h["name"]] and 0 <= h["success_rate"] <= 1 and h["episode_length"] > 0
+    assert summary["1v1"]["selected"]["holdout"] == json.load(open(os.path.join(root, "1v1", "selection.json")))["selected"]["holdout"]
+    assert any("selected" in line for line in log) and any("fresh task matches" in line for line in log)
 
 
 @pytest.mark.slow
@@ -196,6 +205,18 @@ def test_selection_on_a_synthetic_population_matches_a_hand_calculation():
 
 
 @pytest.mark.slow
+def test_the_holdout_fills_the_pool_call_s_rows_and_weights_each_row_by_its_matches():
+    rows = selection.holdout_rows([5, 2, 5], 5)
+    assert rows == [5, 2, 5, 2, 5]  # the distinct units in turn, as many rows as the pool call's
+    results = {"episodes": [4.0, 2.0, 4.0, 2.0, 0.0], "success/home": [0.5, 1.0, 0.25, 0.0, 0.9],
+               "episode_length": [100.0, 50.0, 200.0, 70.0, 1.0], "vel_to_ball/home": [1.0, 2.0, 3.0, 4.0, 5.0]}
+    got = selection.pool_rows(rows, results)
+    assert list(got) == [5, 2]
+    # unit 5: rows 0, 2, 4 with 4, 4 and 0 matches; unit 2: rows 1, 3 with 2 and 2
+    assert got[5] == {"episodes": 8.0, "success_rate": 0.375, "episode_length": 150.0, "vel_to_ball": 2.0}
+    assert got[2] == {"episodes": 4.0, "success_rate": 0.5, "episode_length": 60.0, "vel_to_ball": 3.0}
+
+
 def test_evaluate_writes_payoffs_ratings_and_metrics(curriculum_run, tmp_path):
     root, _, _ = curriculum_run
     out = tmp_path / "eval"

@@ -132,6 +132,8 @@ def test_report_names_every_artefact(curriculum_run, tmp_path):
     assert "1v0/plots/pareto.png" in text and "1v1/plots/payoff.png" in text
     sel = json.load(open(os.path.join(root, "1v1", "selection.json")))
     assert f"selected: {sel['selected']['name']}" in text
+    held = sel["selected"]["holdout"][0]
+    assert f"{held['name']} on fresh kick-offs: success {held['success_rate']:.3f} over {held['episodes']:,.0f}" in text
     assert "card: cpu (cpu)" in text
     assert report.main([str(tmp_path / "missing")]) == 2
 

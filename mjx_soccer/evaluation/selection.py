@@ -16,6 +16,10 @@ stage's frozen opponent, and which 2v2 team a curriculum ends with.
 6. The candidates play each other (every unordered pair, payoff_episodes matches), giving the
    antisymmetric payoff matrix of expected goal difference; Nash averaging rates them and the
    highest rating is selected.
+7. With `holdout` (not the paper's: a report, which changes no pick), the selected units play
+   their training task again on fresh kick-offs: the pool's figure of a unit that passed a top-5 %
+   filter is the best of many noisy ones and reads high (2026-12-24: 79.9 % in the pool, 75.5 %
+   in 2,000 fresh matches).
 
 The paper selects after stages 1 and 2 only; the 2v2 selection applies its stage-2 rule to the
 third stage's teams, so that a curriculum ends with one team to ship, evaluate and render.
@@ -59,6 +63,10 @@ class SelectionConfig:
     """A 1v1 or 2v2 pool keeps its top fraction by success rate (the paper's top 5 %)."""
     slots: int = 16384
     """Parallel match slots per compiled evaluation call."""
+    holdout: bool = True
+    """After the pick, its units play the training task again on fresh kick-offs, as many matches
+    as the pool's call (pool size x task_episodes, shared among them; the same compiled call), and
+    the report holds that unbiased success rate beside the pool's."""
     seed: int = 0
 
     def __post_init__(self):
@@ -127,6 +135,29 @@ def pick(payoff: np.ndarray) -> dict:
     tied = ratings >= ratings.max() - TIE * max(1.0, float(np.max(np.abs(payoff))))
     best = max(np.flatnonzero(tied).tolist(), key=lambda i: (float(mixture[i]), -i))
     return {"index": best, "ratings": ratings.tolist(), "mixture": mixture.tolist()}
+
+
+def holdout_rows(units: list[int], rows: int) -> list[int]:
+    """The pool call's rows filled with the selected distinct units in turn, so that the task's
+    compiled call runs again with the same shapes; every row plays its own kick-offs."""
+    distinct = list(dict.fromkeys(units))
+    return [distinct[i % len(distinct)] for i in range(rows)]
+
+
+def pool_rows(rows: list[int], results: dict) -> dict[int, dict]:
+    """Per distinct unit of rows, its rows' task results combined, each row's means weighted by
+    its matches: {unit: {success_rate, episode_length, vel_to_ball, episodes}}."""
+    rows = np.asarray(rows)
+    n = np.asarray(results["episodes"], np.float64)
+    out = {}
+    for u in dict.fromkeys(rows.tolist()):
+        w = n * (rows == u)
+        total = float(np.sum(w))
+        out[u] = {"episodes": total, **{name: float(np.sum(w * np.asarray(results[key])) / max(total, 1.0))
+                                        for name, key in (("success_rate", "success/home"),
+                                                          ("episode_length", "episode_length"),
+                                                          ("vel_to_ball", "vel_to_ball/home"))}}
+    return out
 
 
 # Device steps.
@@ -265,6 +296,16 @@ def select(run_dir: str, cfg: SelectionConfig = SelectionConfig(), log=print) ->
     team = tuple(dict.fromkeys(teams[chosen["index"]]))  # a 1v1 agent paired with itself: written once
     team_names = [pool.agents[i] for i in team]
     picked = [names[u] for u in competitors[chosen["index"]]]  # the selected units
+    holdout = None
+    if cfg.holdout:  # 7. the selected units on fresh kick-offs, through the pool's compiled call
+        rows = holdout_rows(list(competitors[chosen["index"]]), n)
+        fresh = jax.device_get(task(gather(params, [pool.units[u] for u in rows]), away,
+                                    jax.random.fold_in(key, 2), cfg.task_episodes))
+        holdout = [{"name": names[u], **v, "pool_success_rate": float(success[u])}
+                   for u, v in pool_rows(rows, fresh).items()]
+        for h in holdout:
+            log(f"[select {stage}] {h['name']}: success {h['success_rate']:.3f} in {h['episodes']:,.0f} fresh task "
+                f"matches (in the pool: {h['pool_success_rate']:.3f})")
 
     save_agents(os.path.join(run_dir, SELECTED_FILE), gather(params, list(team)), net, team_names,
                 {"stage": stage, "selected_from": os.path.abspath(run_dir),
@@ -288,7 +329,7 @@ def select(run_dir: str, cfg: SelectionConfig = SelectionConfig(), log=print) ->
         "pairings": pairings,
         "selected": {"name": "+".join(picked), "members": team_names, "units": picked,
                      "rating": chosen["ratings"][chosen["index"]],
-                     "file": SELECTED_FILE},
+                     "file": SELECTED_FILE, **({"holdout": holdout} if holdout else {})},
         "wall_s": round(time.time() - t0, 1),
     }
     from mjx_soccer.checkpoint import write_json
