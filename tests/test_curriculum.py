@@ -204,7 +204,6 @@ def test_selection_on_a_synthetic_population_matches_a_hand_calculation():
     assert s["passed"] == [1, 2] and "no agent reached 100 %" in s["rule"]
 
 
-@pytest.mark.slow
 def test_the_holdout_fills_the_pool_call_s_rows_and_weights_each_row_by_its_matches():
     rows = selection.holdout_rows([5, 2, 5], 5)
     assert rows == [5, 2, 5, 2, 5]  # the distinct units in turn, as many rows as the pool call's
@@ -217,6 +216,7 @@ def test_the_holdout_fills_the_pool_call_s_rows_and_weights_each_row_by_its_matc
     assert got[2] == {"episodes": 4.0, "success_rate": 0.5, "episode_length": 60.0, "vel_to_ball": 3.0}
 
 
+@pytest.mark.slow
 def test_evaluate_writes_payoffs_ratings_and_metrics(curriculum_run, tmp_path):
     root, _, _ = curriculum_run
     out = tmp_path / "eval"
