@@ -24,8 +24,9 @@ every competitor plays `episodes` matches at home against that frozen opponent, 
 (1v1 against a 1v0 or 1v1 agent; 2v2 against a 1v1 agent in both positions or a team of two),
 which may have another architecture and acts on its own observation, and `out` gets
 
-    task.json     the opponent, each competitor's results (success rate, goals, episode length and
-                  the behaviour metrics, home and away) and the arenas played
+    task.json     the opponent, each competitor's results (success rate with its standard error
+                  sqrt(p (1 - p) / episodes), goals, episode length and the behaviour metrics,
+                  home and away) and the arenas played
     task.csv      per competitor: its features and its team's results, then the opponent's
 """
 
@@ -236,7 +237,7 @@ def task(sources: list[str], cfg: EvaluateConfig, log=print) -> dict:
     from mjx_soccer.agents.policy import load_playing_team
     from mjx_soccer.checkpoint import write_json
     from mjx_soccer.env.soccer import TEAMS
-    from mjx_soccer.evaluation.match import Matches
+    from mjx_soccer.evaluation.match import Matches, success_se
     from mjx_soccer.evaluation.selection import gather
 
     t0 = time.time()
@@ -259,7 +260,9 @@ def task(sources: list[str], cfg: EvaluateConfig, log=print) -> dict:
         r = jax.device_get(matches(home, away, key, cfg.episodes))
         for k, c in enumerate(group):
             results[c] = {name: float(np.asarray(v)[k]) for name, v in r.items()}
-    rows = [{"name": team_names[c], "features": features[c], **results[c]} for c in range(len(teams))]
+    rows = [{"name": team_names[c], "features": features[c], **results[c],
+             **{f"success_se/{t}": success_se(results[c][f"success/{t}"], results[c]["episodes"]) for t in TEAMS}}
+            for c in range(len(teams))]
     report = {"format": cfg.format, "config": dataclasses.asdict(cfg), "sources": sources, "agents": names,
               "competitors": team_names, "features": features,
               "opponent": {"spec": cfg.opponent, "names": list(opponent.names), "features": opponent.features},
@@ -270,8 +273,8 @@ def task(sources: list[str], cfg: EvaluateConfig, log=print) -> dict:
                ["name", "features", "episodes", f"success/{TEAMS[0]}", f"success/{TEAMS[1]}", "goal_diff",
                 "episode_length"], rows, rest=lambda ks: sorted(ks, key=lambda k: (not k.endswith(TEAMS[0]), k)))
     for row in rows:
-        log(f"[evaluate] {row['name']}: success {row[f'success/{TEAMS[0]}']:.3f} (the opponent "
-            f"{row[f'success/{TEAMS[1]}']:.3f}), goal difference {row['goal_diff']:+.3f} a match")
+        log(f"[evaluate] {row['name']}: success {row[f'success/{TEAMS[0]}']:.3f} ± {row[f'success_se/{TEAMS[0]}']:.3f} "
+            f"(the opponent {row[f'success/{TEAMS[1]}']:.3f}), goal difference {row['goal_diff']:+.3f} a match")
     log(f"[evaluate] {report['wall_s']:.1f} s -> {cfg.out}/task.json, task.csv")
     return report
 

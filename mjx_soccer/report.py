@@ -73,7 +73,7 @@ def stage_section(run_dir: str, base: str, plots: list[str]) -> list[str]:
             lines.append(f"* **selected: {sel['selected']['name']}** (Nash rating {sel['selected']['rating']:+.3f}), "
                          f"`{_rel(os.path.join(run_dir, sel['selected']['file']), base)}`")
             for h in sel["selected"].get("holdout", []):  # selections written before 2026-12-24 have none
-                lines.append(f"* {h['name']} on fresh kick-offs: success {h['success_rate']:.3f} over "
+                lines.append(f"* {h['name']} on fresh kick-offs: success {h['success_rate']:.3f} ± {h['success_se']:.3f} over "
                              f"{h['episodes']:,.0f} task matches (in the pool: {h['pool_success_rate']:.3f})")
             lines.append("\n| candidate | Nash rating |\n|---|---|")
             lines += [f"| {n} | {r:+.3f} |" for r, n in ratings]

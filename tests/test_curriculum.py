@@ -4,6 +4,7 @@ import csv
 import dataclasses
 import io
 import json
+import math
 import os
 
 import jax
@@ -61,6 +62,8 @@ def test_curriculum_runs_every_stage_and_selection(curriculum_run):
         assert sum(h["episodes"] for h in held) == 2 * 8
         for h in held:
             assert h["pool_success_rate"] == pool[h["name"]] and 0 <= h["success_rate"] <= 1 and h["episode_length"] > 0
+            p = h["success_rate"]
+            assert h["success_se"] == pytest.approx(math.sqrt(p * (1 - p) / h["episodes"]))
     assert summary["1v1"]["selected"]["holdout"] == json.load(open(os.path.join(root, "1v1", "selection.json")))["selected"]["holdout"]
     assert any("selected" in line for line in log) and any("fresh task matches" in line for line in log)
 
@@ -202,6 +205,12 @@ def test_selection_on_a_synthetic_population_matches_a_hand_calculation():
     # No 1v0 agent at 100 %: the best rate goes on.
     s = selection.shortlist("1v0", [0.5, 0.9, 0.9], [3, 2, 1], [1, 1, 1], [0, 0, 1], cfg)
     assert s["passed"] == [1, 2] and "no agent reached 100 %" in s["rule"]
+
+
+def test_a_success_rate_s_standard_error():
+    from mjx_soccer.evaluation.match import success_se
+    assert success_se(0.75, 1200) == pytest.approx(0.0125)  # sqrt(0.75 * 0.25 / 1200)
+    assert success_se(1.0, 1000) == 0.0 and success_se(0.5, 0) == 0.0
 
 
 def test_the_holdout_fills_the_pool_call_s_rows_and_weights_each_row_by_its_matches():
@@ -423,6 +432,10 @@ def _task_rows(out):
         assert float(row["success/home"]) == pytest.approx(res["success/home"]) and res["episodes"] == 2
         assert 0 <= res["success/home"] + res["success/away"] <= 1  # sudden death: one goal at most
         assert res["goal_diff"] == pytest.approx(res["goals/home"] - res["goals/away"])
+        for side in ("home", "away"):  # a success rate's standard error over the 2 matches
+            p = res[f"success/{side}"]
+            assert res[f"success_se/{side}"] == pytest.approx(math.sqrt(p * (1 - p) / 2))
+            assert float(row[f"success_se/{side}"]) == pytest.approx(res[f"success_se/{side}"])
     return rep
 
 

@@ -133,7 +133,8 @@ def test_report_names_every_artefact(curriculum_run, tmp_path):
     sel = json.load(open(os.path.join(root, "1v1", "selection.json")))
     assert f"selected: {sel['selected']['name']}" in text
     held = sel["selected"]["holdout"][0]
-    assert f"{held['name']} on fresh kick-offs: success {held['success_rate']:.3f} over {held['episodes']:,.0f}" in text
+    assert (f"{held['name']} on fresh kick-offs: success {held['success_rate']:.3f} ± {held['success_se']:.3f} over "
+            f"{held['episodes']:,.0f}") in text
     assert "card: cpu (cpu)" in text
     assert report.main([str(tmp_path / "missing")]) == 2
 

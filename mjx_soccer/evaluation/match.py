@@ -31,6 +31,12 @@ RESULT_NAMES = ("goal_diff", "episode_length", "episodes") + tuple(
     f"{s}/{t}" for s in ("success",) + RATE_STATS + EVENT_STATS for t in TEAMS)
 
 
+def success_se(rate: float, matches: float) -> float:
+    """The standard error of a success rate measured over `matches` independent matches, each
+    scored in or not: sqrt(p (1 - p) / n) (0 without matches)."""
+    return math.sqrt(max(rate * (1.0 - rate), 0.0) / matches) if matches > 0 else 0.0
+
+
 class Matches:
     """Compiled matches of one format (env_cfg.home vs env_cfg.away players)."""
 

@@ -44,7 +44,7 @@ import numpy as np
 
 from mjx_soccer.agents.policy import SELECTED_FILE, load_agents, save_agents
 from mjx_soccer.config import require_positive, require_seed
-from mjx_soccer.evaluation.match import Matches
+from mjx_soccer.evaluation.match import Matches, success_se
 from mjx_soccer.evaluation.nash import nash_averaging
 
 SELECTION_FILE = "selection.json"
@@ -301,11 +301,11 @@ def select(run_dir: str, cfg: SelectionConfig = SelectionConfig(), log=print) ->
         rows = holdout_rows(list(competitors[chosen["index"]]), n)
         fresh = jax.device_get(task(gather(params, [pool.units[u] for u in rows]), away,
                                     jax.random.fold_in(key, 2), cfg.task_episodes))
-        holdout = [{"name": names[u], **v, "pool_success_rate": float(success[u])}
-                   for u, v in pool_rows(rows, fresh).items()]
+        holdout = [{"name": names[u], **v, "success_se": success_se(v["success_rate"], v["episodes"]),
+                    "pool_success_rate": float(success[u])} for u, v in pool_rows(rows, fresh).items()]
         for h in holdout:
-            log(f"[select {stage}] {h['name']}: success {h['success_rate']:.3f} in {h['episodes']:,.0f} fresh task "
-                f"matches (in the pool: {h['pool_success_rate']:.3f})")
+            log(f"[select {stage}] {h['name']}: success {h['success_rate']:.3f} ± {h['success_se']:.3f} in "
+                f"{h['episodes']:,.0f} fresh task matches (in the pool: {h['pool_success_rate']:.3f})")
 
     save_agents(os.path.join(run_dir, SELECTED_FILE), gather(params, list(team)), net, team_names,
                 {"stage": stage, "selected_from": os.path.abspath(run_dir),
