@@ -3,8 +3,9 @@
 Plays every pair of competitors drawn from the given agents in one compiled call per batch of
 pairings, and writes to `out`:
 
-    payoff.json   names, the payoff matrix (expected goal difference, row against column),
-                  Nash ratings and mixture, per-competitor metrics, every pairing's results
+    payoff.json   names, the payoff matrix (expected goal difference, row against column) and
+                  its standard errors (payoff_se), Nash ratings and mixture, per-competitor
+                  metrics, every pairing's results
     payoff.csv    the payoff matrix with row and column names
     agents.csv    per competitor: its observation (features), Nash rating and mass, success
                   rate, goal difference, episode length, vel-to-ball, teammate-spread-out, pass,
@@ -208,6 +209,24 @@ def competitor_metrics(teams, pairings: dict) -> list[dict]:
     return [{k: v / counts[c] for k, v in sums[c].items()} if counts[c] else {} for c in range(len(teams))]
 
 
+def payoff_se(c: int, pairings: dict, ordered: bool) -> list[list[float]] | None:
+    """[c][c] standard errors of the payoff entries. A match ends at its first goal (sudden
+    death), so its goal difference is -1, 0 or 1 and a pairing's variance per match is
+    s_home + s_away - goal_diff^2 from its rates; None if a pairing's rates contradict that.
+    Unordered: A[i, j] is the pairing's mean; ordered: (R[i, j] - R[j, i]) / 2, and 0 on the diagonal."""
+    import numpy as np
+
+    var = np.zeros((c, c))  # of each played pairing's mean
+    for n, (i, j) in enumerate(pairings["pairs"]):
+        home, away, diff = (pairings[k][n] for k in ("success/home", "success/away", "goal_diff"))
+        if home + away > 1 + 1e-6:
+            return None
+        var[i, j] = max(home + away - diff ** 2, 0.0) / max(pairings["episodes"][n], 1.0)
+    v = (var + var.T) / 4 if ordered else var + var.T
+    np.fill_diagonal(v, 0.0)
+    return np.sqrt(v).tolist()
+
+
 def require_home_net(net, size: int) -> None:
     """ConfigError unless a home player of `net` can read a match of `size` against `size`."""
     from mjx_soccer.agents.policy import view_indices
@@ -315,7 +334,8 @@ def evaluate(sources: list[str], cfg: EvaluateConfig, log=print) -> dict:
               "arenas": [{"features": m.env.cfg.features, "away_features": m.env.cfg.other_away_features}
                          for m in arenas.values()],  # each combination played; away_features None: the same
               "sources": sources, "agents": names, "competitors": team_names, "features": features,
-              "payoff": payoff.tolist(), "ratings": ratings.tolist(),
+              "payoff": payoff.tolist(), "payoff_se": payoff_se(len(teams), pairings, cfg.ordered),
+              "ratings": ratings.tolist(),
               "mixture": mixture.tolist(), "metrics": rows, "pairings": pairings,
               "wall_s": round(time.time() - t0, 2)}
     os.makedirs(cfg.out, exist_ok=True)

@@ -207,6 +207,22 @@ def test_selection_on_a_synthetic_population_matches_a_hand_calculation():
     assert s["passed"] == [1, 2] and "no agent reached 100 %" in s["rule"]
 
 
+def test_payoff_standard_errors_by_hand():
+    # two pairings of 100 matches: (0, 1) home scores 60 %, away 30 %; (0, 2) 50 % and 50 %
+    pairings = {"pairs": [(0, 1), (0, 2)], "episodes": [100.0, 100.0], "success/home": [0.6, 0.5],
+                "success/away": [0.3, 0.5], "goal_diff": [0.3, 0.0]}
+    se = np.array(evaluate.payoff_se(3, pairings, ordered=False))
+    v01 = (0.9 - 0.09) / 100  # E[gd^2] - E[gd]^2 over 100 matches
+    np.testing.assert_allclose(se, [[0, v01 ** 0.5, 0.1], [v01 ** 0.5, 0, 0], [0.1, 0, 0]])
+    # ordered: A[0, 1] = (R[0, 1] - R[1, 0]) / 2 with both directions played
+    both = {"pairs": [(0, 1), (1, 0)], "episodes": [100.0, 100.0], "success/home": [0.6, 0.5],
+            "success/away": [0.3, 0.5], "goal_diff": [0.3, 0.0]}
+    se = np.array(evaluate.payoff_se(2, both, ordered=True))
+    assert se[0, 1] == se[1, 0] == pytest.approx(math.sqrt(v01 + 0.01) / 2) and se[0, 0] == 0
+    # rates that no sudden-death match gives (both sides scoring in most matches): no standard errors
+    assert evaluate.payoff_se(2, {**pairings, "pairs": [(0, 1)], "success/away": [0.6]}, ordered=False) is None
+
+
 def test_a_success_rate_s_standard_error():
     from mjx_soccer.evaluation.match import success_se
     assert success_se(0.75, 1200) == pytest.approx(0.0125)  # sqrt(0.75 * 0.25 / 1200)
@@ -236,6 +252,10 @@ def test_evaluate_writes_payoffs_ratings_and_metrics(curriculum_run, tmp_path):
     a = np.array(rep["payoff"])
     assert a.shape == (3, 3) and np.allclose(a, -a.T)
     assert len(rep["pairings"]["pairs"]) == 3 and all(n == 4 for n in rep["pairings"]["episodes"])
+    p = rep["pairings"]
+    (i, j), home, away, diff = p["pairs"][0], p["success/home"][0], p["success/away"][0], p["goal_diff"][0]
+    se = np.array(rep["payoff_se"])
+    assert se[i, j] == se[j, i] == pytest.approx(math.sqrt((home + away - diff ** 2) / 4)) and np.all(np.diag(se) == 0)
     assert abs(sum(rep["mixture"]) - 1) < 1e-9
     assert rep["arena"]["physics_timestep"] == 0.005 and rep["arena"]["home"] == rep["arena"]["away"] == 1
     agents = (out / "agents.csv").read_text().splitlines()
