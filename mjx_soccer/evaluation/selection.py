@@ -48,6 +48,8 @@ from mjx_soccer.evaluation.match import Matches, success_se
 from mjx_soccer.evaluation.nash import nash_averaging
 
 SELECTION_FILE = "selection.json"
+TASK_STATS = {"success_rate": "success/home", "episode_length": "episode_length", "vel_to_ball": "vel_to_ball/home"}
+"""The task results a unit is filtered and shortlisted by: report name -> Matches result name."""
 NEXT_FORMAT = {"1v0": (1, 1), "1v1": (2, 2), "2v2": (2, 2)}  # the format a stage's units are compared in
 
 
@@ -154,9 +156,7 @@ def pool_rows(rows: list[int], results: dict) -> dict[int, dict]:
         w = n * (rows == u)
         total = float(np.sum(w))
         out[u] = {"episodes": total, **{name: float(np.sum(w * np.asarray(results[key])) / max(total, 1.0))
-                                        for name, key in (("success_rate", "success/home"),
-                                                          ("episode_length", "episode_length"),
-                                                          ("vel_to_ball", "vel_to_ball/home"))}}
+                                        for name, key in TASK_STATS.items()}}
     return out
 
 
@@ -278,7 +278,7 @@ def select(run_dir: str, cfg: SelectionConfig = SelectionConfig(), log=print) ->
     home = gather(params, pool.units)
     away = None if opponent is None else jax.tree.map(lambda x: jnp.broadcast_to(x, (n,) + x.shape), opponent)
     r = jax.device_get(task(home, away, jax.random.fold_in(key, 0), cfg.task_episodes))
-    success, length, vtb = (np.asarray(r[k]) for k in ("success/home", "episode_length", "vel_to_ball/home"))
+    success, length, vtb = (np.asarray(r[k]) for k in TASK_STATS.values())
 
     # 3-5. Filter, Pareto front per seed, candidates.
     short = shortlist(stage, success, length, vtb, seeds, cfg)
