@@ -57,7 +57,8 @@
 #               shipped:1v1 (2v2 as a team, 1v1 against each agent; 1,000 matches): whether it ships.
 #               The selection's hold-out (selection.json, selected.holdout) is its success against the
 #               1v0 agent on fresh kick-offs (issue 4's figure without the top-5 % filter's bias).
-#               At 9M with HCT about 12 minutes on an H200.
+#               At 9M with HCT 14.7 minutes to the selection on an H200, 17.2 with the payoffs (2026-12-24,
+#               forty-ninth session: its selection, seed0@7837696, is shipped:1v1 since).
 #   anneal      issue 4: anneal_lr=true (the learning rates decay linearly to the last iteration)
 #               in 2v2 with HCT against OLD1V1 (46.1 / 45.8 % at 8M) and in 1v1 at the curriculum's
 #               reuse 128 against shipped:1v0 (68.6 %). About 9 minutes on an H200. (Its 1v1 run
@@ -480,12 +481,12 @@ step "curriculum 1v1 (2,048 matches, 64 x 8,192, 2 seeds, ${STEPS_1V1:-9000000} 
 python3 -m mjx_soccer.curriculum root=/tmp/cur stages=1v1 $SHAPE256 total_steps=${STEPS_1V1:-9000000} \
   num_seeds=2 ${CT1V1:+control_timestep=$CT1V1} $SEL 2>&1 | quiet >> "$J/curriculum.log"
 # whether it ships: the selection against shipped:1v1 as a team in 2v2 (the 2v2 stage's opponent)
-# and against each of its agents in 1v1 (2026-12-24's 5M selection, CPU, 500 matches: level in 2v2,
-# +0.136 and +0.060 in 1v1)
+# and against each of its agents in 1v1 (every agent of both sources; 2026-12-24's 9M selection,
+# 1,000 matches: +0.163 in 2v2, +0.231 and +0.183 in 1v1 against the two-agent team then shipped)
 step "payoffs: the selection against shipped:1v1 in 2v2 (teams=given) and its agents in 1v1, 1,000 matches a pairing"
 python3 -m mjx_soccer.evaluate /tmp/cur/1v1 shipped:1v1 format=2v2 teams=given episodes=1000 \
   out=/tmp/cur/1v1/vs_shipped/2v2 2>&1 | quiet >> "$J/curriculum.log"
-python3 -m mjx_soccer.evaluate /tmp/cur/1v1 shipped:1v1@0 shipped:1v1@1 format=1v1 episodes=1000 \
+python3 -m mjx_soccer.evaluate /tmp/cur/1v1 shipped:1v1 format=1v1 episodes=1000 \
   out=/tmp/cur/1v1/vs_shipped/1v1 2>&1 | quiet >> "$J/curriculum.log"
 }
 anneal() {  # issue 4: the reuse-256 1v1 run levels off at 71-75 % from 7M; whether smaller steps

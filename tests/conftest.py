@@ -85,6 +85,16 @@ def compiled():
 
 
 @pytest.fixture(scope="session")
+def team_1v1():
+    """A policy file of two trained 1v1 agents of one network: the 1v1 team shipped on 2026-12-23
+    (seed0@7438336, seed1@8316928), kept in the lab notebook. The tests' team of two distinct
+    agents, as the shipped 1v1 selection since 2026-12-24 is one agent, who plays every position."""
+    path = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "benchmarks", "results",
+                        "2026-12-23-h200-ship1v1-anneal", "1v1", "selected.msgpack")
+    return os.path.normpath(path)
+
+
+@pytest.fixture(scope="session")
 def smoke_run(tmp_path_factory):
     """(run_dir, exit code) of `python -m mjx_soccer.train stage=1v0 preset=smoke`, run once."""
     from mjx_soccer import train

@@ -316,7 +316,7 @@ def _v1_copy(spec, path):
     return path
 
 
-def test_evaluate_counts_a_source_s_copies_of_one_agent_once(tmp_path):
+def test_evaluate_counts_a_source_s_copies_of_one_agent_once(tmp_path, team_1v1):
     """A 1v1 selection written before 2026-12-22 holds an agent paired with itself twice: evaluate rates it
     once (in 2v2 it plays both positions); two agents of one name but other parameters stay two."""
     from mjx_soccer.agents import policy
@@ -326,19 +326,20 @@ def test_evaluate_counts_a_source_s_copies_of_one_agent_once(tmp_path):
     policy.save_agents(twice, jax.tree.map(lambda x: jnp.concatenate([x, x]), params), net, names * 2, meta)
     policy.save_agents(other, jax.tree.map(lambda x: jnp.concatenate([x, x + 1]), params), net, names * 2, meta)
     cfg = evaluate.EvaluateConfig()
-    team = policy.load_spec("shipped:1v1")[3]  # the shipped 1v1 team: two agents of other names
-    got, _, agents, teams, team_names, _ = evaluate.population([twice, other, "shipped:1v1"], cfg)
+    team = policy.load_spec(team_1v1)[3]  # two agents of other names
+    got, _, agents, teams, team_names, _ = evaluate.population([twice, other, team_1v1], cfg)
     assert agents == ["twice.msgpack", f"other.msgpack@0:{names[0]}", f"other.msgpack@1:{names[0]}",
-                      f"shipped:1v1:{team[0]}", f"shipped:1v1:{team[1]}"]
+                      f"selected.msgpack:{team[0]}", f"selected.msgpack:{team[1]}"]
     assert teams == [(0,), (1,), (2,), (3,), (4,)] and jax.tree.leaves(got)[0].shape[0] == 5
     for x, y in zip(jax.tree.leaves(got), jax.tree.leaves(params)):
         np.testing.assert_array_equal(np.asarray(x[0]), np.asarray(y[0]))
         np.testing.assert_array_equal(np.asarray(x[2]), np.asarray(y[0]) + 1)
-    _, _, _, teams, team_names, _ = evaluate.population([twice, "shipped:1v1"], dataclasses.replace(cfg, format="2v2"))
-    assert teams == [(0, 0), (1, 2)] and team_names == ["twice.msgpackx2", f"shipped:1v1:{team[0]}+shipped:1v1:{team[1]}"]
+    _, _, _, teams, team_names, _ = evaluate.population([twice, team_1v1], dataclasses.replace(cfg, format="2v2"))
+    assert teams == [(0, 0), (1, 2)] and team_names == ["twice.msgpackx2",
+                                                        f"selected.msgpack:{team[0]}+selected.msgpack:{team[1]}"]
 
 
-def test_load_team_fills_a_side_or_refuses_naming_what_it_plays(tmp_path):
+def test_load_team_fills_a_side_or_refuses_naming_what_it_plays(tmp_path, team_1v1):
     """A file of as many agents as a side plays is that team; one agent plays every position; more
     are refused in one line that says what a side plays (train, render and evaluate call it)."""
     from mjx_soccer.agents import policy
@@ -347,10 +348,12 @@ def test_load_team_fills_a_side_or_refuses_naming_what_it_plays(tmp_path):
     three = str(tmp_path / "three.msgpack")
     policy.save_agents(three, jax.tree.map(lambda x: jnp.concatenate([x, x + 1, x + 2]), params), net,
                        ["a", "b", "c"], meta)
-    shipped, whole = load_team("shipped:1v1", 2), load_spec("shipped:1v1")
-    assert shipped.names == whole[3]
-    for x, y in zip(jax.tree.leaves(shipped.params), jax.tree.leaves(whole[0])):
+    pair, whole = load_team(team_1v1, 2), load_spec(team_1v1)
+    assert pair.names == whole[3] == ["seed0@7438336", "seed1@8316928"]
+    for x, y in zip(jax.tree.leaves(pair.params), jax.tree.leaves(whole[0])):
         np.testing.assert_array_equal(np.asarray(x), np.asarray(y))  # both agents, in the file's order
+    one = load_team("shipped:1v1", 2)  # the shipped 1v1 selection: one agent, in both positions
+    assert one.names == load_spec("shipped:1v1")[3] * 2
     team = load_team(three + "@1", 2)
     assert team.names == ["b", "b"]
     np.testing.assert_array_equal(np.asarray(jax.tree.leaves(team.params)[0][1]),
@@ -433,9 +436,10 @@ def test_stage_files_set_hct_in_1v1_and_2v2_and_a_stage_key_overrides_one_stage(
 
 
 @pytest.mark.slow
-def test_shipped_agents_evaluate_without_training(tmp_path):
+def test_shipped_agents_evaluate_without_training(tmp_path, team_1v1):
+    """The shipped 1v1 agent against the one shipped before it (an agent of a policy file, @1)."""
     out = tmp_path / "eval"
-    assert evaluate.main(["shipped:1v1@0", "shipped:1v1@1", "episodes=2", "slots=8", f"out={out}",
+    assert evaluate.main(["shipped:1v1", f"{team_1v1}@1", "episodes=2", "slots=8", f"out={out}",
                           "physics_timestep=1/120"]) == 0  # in the coarser arena that passes parity
     rep = json.loads((out / "payoff.json").read_text())
     assert np.array(rep["payoff"]).shape == (2, 2) and rep["competitors"][0].startswith("shipped:1v1")
@@ -459,12 +463,12 @@ def _task_rows(out):
     return rep
 
 
-def test_evaluate_plays_each_competitor_against_a_frozen_opponent(tmp_path):
+def test_evaluate_plays_each_competitor_against_a_frozen_opponent(tmp_path, team_1v1):
     """opponent=: no payoff; each competitor (one is enough) plays its stage's task against the
     frozen agent, which has another architecture (here a 1v0 network in 1v1), as train's evaluations
     do."""
     out = tmp_path / "task"
-    assert evaluate.main(["shipped:1v1@0", "shipped:1v1@1", "opponent=shipped:1v0", "episodes=2", "slots=4",
+    assert evaluate.main(["shipped:1v1", f"{team_1v1}@1", "opponent=shipped:1v0", "episodes=2", "slots=4",
                           f"out={out}"]) == 0
     rep = _task_rows(out)
     assert rep["opponent"] == {"spec": "shipped:1v0", "names": load_spec("shipped:1v0")[3], "features": "authors"}
@@ -482,7 +486,7 @@ def test_evaluate_plays_2v2_teams_of_both_observations_against_a_1v1_opponent(tm
     assert evaluate.main(["shipped:2v2", other, "format=2v2", "opponent=shipped:1v1", "episodes=2", "slots=4",
                           f"out={out}"]) == 0
     rep = _task_rows(out)
-    assert rep["features"] == ["authors", "v1"] and rep["opponent"]["names"] == load_spec("shipped:1v1")[3]  # its two agents
+    assert rep["features"] == ["authors", "v1"] and rep["opponent"]["names"] == load_team("shipped:1v1", 2).names  # one agent, both positions
     assert rep["arenas"] == [{"features": "authors", "away_features": None},
                              {"features": "v1", "away_features": "authors"}]
 

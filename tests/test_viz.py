@@ -172,8 +172,6 @@ def test_render_without_the_gl_backend_is_one_line_exit_2():
 @pytest.mark.parametrize("args, needle", [
     (["/no/such/run"], "HOME '/no/such/run' does not exist: a run directory or a .msgpack policy file"),
     (["shipped:1v0", "shipped:3v3"], "AWAY 'shipped:3v3' is not allowed: one of shipped:1v0, shipped:1v1, shipped:2v2"),
-    (["shipped:1v1"], "HOME 'shipped:1v1' holds 2 agents (seed0@7438336, seed1@8316928): a side of this "
-                      "match format plays 1; pick one with @0 to @1"),  # the shipped 1v1 team: name one with @I
     (["shipped:1v1@0", "format=1v0"], "HOME 'shipped:1v1@0': a network for 1 opponents and 0 teammates cannot play "
                                     "a match with 0 opponents and 0 teammates"),
 ])
@@ -183,6 +181,16 @@ def test_render_bad_sources_exit_2_naming_the_side(args, needle, capsys):
     assert render.main(args) == 2
     err = capsys.readouterr().err.strip()
     assert needle in err and "\n" not in err and "Traceback" not in err
+
+
+def test_render_names_a_team_file_s_agents_where_a_side_plays_one(team_1v1, capsys):
+    """A file of two 1v1 agents on a 1v1 side: refused, naming them and how to pick one."""
+    from mjx_soccer import render
+
+    assert render.main([team_1v1]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.endswith(f"HOME {team_1v1!r} holds 2 agents (seed0@7438336, seed1@8316928): a side of this match "
+                        "format plays 1; pick one with @0 to @1") and "\n" not in err and "Traceback" not in err
 
 
 def test_render_gives_each_team_the_observation_it_was_trained_with(tmp_path, monkeypatch):
