@@ -209,24 +209,6 @@ def competitor_metrics(teams, pairings: dict) -> list[dict]:
     return [{k: v / counts[c] for k, v in sums[c].items()} if counts[c] else {} for c in range(len(teams))]
 
 
-def payoff_se(c: int, pairings: dict, ordered: bool) -> list[list[float]] | None:
-    """[c][c] standard errors of the payoff entries. A match ends at its first goal (sudden
-    death), so its goal difference is -1, 0 or 1 and a pairing's variance per match is
-    s_home + s_away - goal_diff^2 from its rates; None if a pairing's rates contradict that.
-    Unordered: A[i, j] is the pairing's mean; ordered: (R[i, j] - R[j, i]) / 2, and 0 on the diagonal."""
-    import numpy as np
-
-    var = np.zeros((c, c))  # of each played pairing's mean
-    for n, (i, j) in enumerate(pairings["pairs"]):
-        home, away, diff = (pairings[k][n] for k in ("success/home", "success/away", "goal_diff"))
-        if home + away > 1 + 1e-6:
-            return None
-        var[i, j] = max(home + away - diff ** 2, 0.0) / max(pairings["episodes"][n], 1.0)
-    v = (var + var.T) / 4 if ordered else var + var.T
-    np.fill_diagonal(v, 0.0)
-    return np.sqrt(v).tolist()
-
-
 def require_home_net(net, size: int) -> None:
     """ConfigError unless a home player of `net` can read a match of `size` against `size`."""
     from mjx_soccer.agents.policy import view_indices
@@ -302,7 +284,7 @@ def evaluate(sources: list[str], cfg: EvaluateConfig, log=print) -> dict:
     import jax
 
     from mjx_soccer.checkpoint import write_atomic, write_json
-    from mjx_soccer.evaluation.match import Matches
+    from mjx_soccer.evaluation.match import Matches, payoff_se
     from mjx_soccer.evaluation.nash import nash_averaging
     from mjx_soccer.evaluation.selection import payoff_matrix
 

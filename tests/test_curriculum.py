@@ -208,19 +208,21 @@ def test_selection_on_a_synthetic_population_matches_a_hand_calculation():
 
 
 def test_payoff_standard_errors_by_hand():
+    from mjx_soccer.evaluation.match import payoff_se
+
     # two pairings of 100 matches: (0, 1) home scores 60 %, away 30 %; (0, 2) 50 % and 50 %
     pairings = {"pairs": [(0, 1), (0, 2)], "episodes": [100.0, 100.0], "success/home": [0.6, 0.5],
                 "success/away": [0.3, 0.5], "goal_diff": [0.3, 0.0]}
-    se = np.array(evaluate.payoff_se(3, pairings, ordered=False))
+    se = np.array(payoff_se(3, pairings, ordered=False))
     v01 = (0.9 - 0.09) / 100  # E[gd^2] - E[gd]^2 over 100 matches
     np.testing.assert_allclose(se, [[0, v01 ** 0.5, 0.1], [v01 ** 0.5, 0, 0], [0.1, 0, 0]])
     # ordered: A[0, 1] = (R[0, 1] - R[1, 0]) / 2 with both directions played
     both = {"pairs": [(0, 1), (1, 0)], "episodes": [100.0, 100.0], "success/home": [0.6, 0.5],
             "success/away": [0.3, 0.5], "goal_diff": [0.3, 0.0]}
-    se = np.array(evaluate.payoff_se(2, both, ordered=True))
+    se = np.array(payoff_se(2, both, ordered=True))
     assert se[0, 1] == se[1, 0] == pytest.approx(math.sqrt(v01 + 0.01) / 2) and se[0, 0] == 0
     # rates that no sudden-death match gives (both sides scoring in most matches): no standard errors
-    assert evaluate.payoff_se(2, {**pairings, "pairs": [(0, 1)], "success/away": [0.6]}, ordered=False) is None
+    assert payoff_se(2, {**pairings, "pairs": [(0, 1)], "success/away": [0.6]}, ordered=False) is None
 
 
 def test_a_success_rate_s_standard_error():

@@ -18,6 +18,7 @@ import math
 
 import jax
 import jax.numpy as jnp
+import numpy as np
 
 from mjx_soccer.agents.networks import NetworkConfig
 from mjx_soccer.agents.policy import match_actions
@@ -35,6 +36,22 @@ def success_se(rate: float, matches: float) -> float:
     """The standard error of a success rate measured over `matches` independent matches, each
     scored in or not: sqrt(p (1 - p) / n) (0 without matches)."""
     return math.sqrt(max(rate * (1.0 - rate), 0.0) / matches) if matches > 0 else 0.0
+
+
+def payoff_se(c: int, pairings: dict, ordered: bool) -> list[list[float]] | None:
+    """[c][c] standard errors of the payoff entries. A match ends at its first goal (sudden
+    death), so its goal difference is -1, 0 or 1 and a pairing's variance per match is
+    s_home + s_away - goal_diff^2 from its rates; None if a pairing's rates contradict that.
+    Unordered: A[i, j] is the pairing's mean; ordered: (R[i, j] - R[j, i]) / 2, and 0 on the diagonal."""
+    var = np.zeros((c, c))  # of each played pairing's mean
+    for n, (i, j) in enumerate(pairings["pairs"]):
+        home, away, diff = (pairings[k][n] for k in ("success/home", "success/away", "goal_diff"))
+        if home + away > 1 + 1e-6:
+            return None
+        var[i, j] = max(home + away - diff ** 2, 0.0) / max(pairings["episodes"][n], 1.0)
+    v = (var + var.T) / 4 if ordered else var + var.T
+    np.fill_diagonal(v, 0.0)
+    return np.sqrt(v).tolist()
 
 
 class Matches:
