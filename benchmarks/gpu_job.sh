@@ -532,6 +532,8 @@ gamma1v1() {  # issue 4: HCT at gamma 0.99 discounts a goal 60 control steps (6 
 # 0.05 s gives the 0.1 s horizon in game time without the action repeat; one seed (seed 0, as
 # reuse1v1's run alone: 71.1 % at 9M, 385 s). Predicted: reuse1v1's speed (29,100 env steps/s)
 # and, if the horizon is the lever, more success than 71.1 % from the middle of the run
+# (Ran 2026-12-24 with STEPS_1V1=3000000, H200: 34.6 / 54.1 / 64.6 % at 1-3M against 36.3 / 58.7 /
+# 58.6 % at gamma 0.99 and HCT's 60.7 / 70.8 / 72.4 %: the horizon alone is not HCT's lever.)
 ablate 1v1 shipped:1v0 "gamma=${GAMMA1V1:-0.995}" "$SHAPE256 total_steps=${STEPS_1V1:-9000000} $AT005"
 }
 share1v1() {  # issue 4: 1v1 with three quarters of each batch from the 1v0 opponent's buffer
