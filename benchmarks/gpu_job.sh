@@ -77,6 +77,9 @@
 #               to 7M: 80.1 %, against 73.2 % at 0.05 s; 25,995 env steps/s.)
 #   gamma1v1    issue 4: the same at 0.05 s with gamma=0.995 (GAMMA1V1), one seed: HCT's longer horizon in
 #               game time without its action repeat. About 6.5 minutes.
+#   ct1v1       issue 4: 1v1 at a control step past HCT's (CT1V1, 0.2 s by default; evaluated at 0.05 s),
+#               one seed, otherwise hct1v1's run, against shipped:1v0, STEPS_1V1 (6M by default), no
+#               selection. About 6 minutes.
 #   repro2v2    the second half: 2v2 with HCT, 2 seeds, against OPPONENT_1V1 (repro1v1's selection) and
 #               its selection, then the same without HCT (0.05 s). About 26 minutes. (Its first
 #               half's selection, 2026-12-23, H200, came from `repro` with SEEDS_1V1=2 SEEDS_2V2=2;
@@ -536,6 +539,16 @@ gamma1v1() {  # issue 4: HCT at gamma 0.99 discounts a goal 60 control steps (6 
 # 58.6 % at gamma 0.99 and HCT's 60.7 / 70.8 / 72.4 %: the horizon alone is not HCT's lever.)
 ablate 1v1 shipped:1v0 "gamma=${GAMMA1V1:-0.995}" "$SHAPE256 total_steps=${STEPS_1V1:-9000000} $AT005"
 }
+ct1v1() {  # issue 4: HCT's gain is its action repeat, not its horizon (gamma1v1 at 3M, 2026-12-24:
+# gamma 0.995 at 0.05 s learnt as 0.05 s does, 22-27 points under HCT at 1-2M); whether a longer
+# step still helps. The 1v1 losses left are kick-offs the 1v0 agent starts 7 m or more nearer
+# (shipped:1v1 46 % there, kickoff_races.py). Seed 0 alone, as hct1v1's run with SEEDS_1V1=1 (the
+# baseline: 60.7 / 70.8 / 72.4 / 76.3 / 79.3 / 78.7 % at 1-6M, 25,995 env steps/s). Predicted: about
+# 0.8x its env steps/s (twice the physics per env step again) and, if the repeat is the lever,
+# more success per env step early; evaluation at 0.05 s may cost it later (the policy acts four
+# times as often as it was trained to)
+ablate 1v1 shipped:1v0 "control_timestep=${CT1V1:-0.2}" "$SHAPE256 total_steps=${STEPS_1V1:-6000000}"
+}
 share1v1() {  # issue 4: 1v1 with three quarters of each batch from the 1v0 opponent's buffer
 # (es_share=0.75; the paper's ES: half), otherwise as the 2026-12-23 curriculum's 1v1 (68.6 % at 9M,
 # H100; es=false 17.9 %, so the shared part carries most of the learning), against shipped:1v0,
@@ -861,6 +874,7 @@ case "$PLAN" in
   lr1v1) lr1v1 ;;
   hct1v1) hct1v1 ;;
   gamma1v1) gamma1v1 ;;
+  ct1v1) ct1v1 ;;
   bf16train) bf16train ;;
   v1pair) v1pair ;;
   authors1v1) authors1v1 ;;
