@@ -526,8 +526,9 @@ hct1v1() {  # issue 4: whether the higher control timestep, worth 10 points in 2
 # each env step covers twice the game time and the horizon halves in steps. ship1v1's run (two
 # seeds, 3e-4) with control_timestep=0.1. Predicted: 0.85-0.95x its 34,580 env steps/s (twice
 # the physics per env step, in a chunk mostly of updates) and more success per env step. SEEDS_1V1=1
-# runs seed 0 alone (about 6.5 minutes; its baseline is reuse1v1's seed 0 alone, as gamma1v1's)
-ablate 1v1 shipped:1v0 "num_seeds=${SEEDS_1V1:-2} control_timestep=0.1" "$SHAPE256 total_steps=${STEPS_1V1:-9000000}"
+# runs seed 0 alone (about 6.5 minutes; its baseline is reuse1v1's seed 0 alone, as gamma1v1's);
+# CT1V1 sets the control step (as ship1v1's; ct1v1 runs it at 0.2 s)
+ablate 1v1 shipped:1v0 "num_seeds=${SEEDS_1V1:-2} control_timestep=${CT1V1:-0.1}" "$SHAPE256 total_steps=${STEPS_1V1:-9000000}"
 }
 gamma1v1() {  # issue 4: HCT at gamma 0.99 discounts a goal 60 control steps (6 s) away by 0.55, where
 # the 0.05 s runs discount it by 0.30 (120 steps): the 1v0 agent's goals after a lost kick-off
@@ -547,7 +548,7 @@ ct1v1() {  # issue 4: HCT's gain is its action repeat, not its horizon (gamma1v1
 # 0.8x its env steps/s (twice the physics per env step again) and, if the repeat is the lever,
 # more success per env step early; evaluation at 0.05 s may cost it later (the policy acts four
 # times as often as it was trained to)
-ablate 1v1 shipped:1v0 "control_timestep=${CT1V1:-0.2}" "$SHAPE256 total_steps=${STEPS_1V1:-6000000}"
+SEEDS_1V1=${SEEDS_1V1:-1} CT1V1=${CT1V1:-0.2} STEPS_1V1=${STEPS_1V1:-6000000} hct1v1
 }
 share1v1() {  # issue 4: 1v1 with three quarters of each batch from the 1v0 opponent's buffer
 # (es_share=0.75; the paper's ES: half), otherwise as the 2026-12-23 curriculum's 1v1 (68.6 % at 9M,
