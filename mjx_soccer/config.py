@@ -163,6 +163,16 @@ class TrainConfig:
     opponent: str = ""
     """Frozen opponent of 1v1 and 2v2: a run directory (its selected agent or team) or a policy
     file, FILE@I for agent I of a file with several."""
+    init_actor: str = ""
+    """Start every learner's actor (and its target) from a trained agent instead of from scratch
+    (mjx_soccer.agents.transfer: the heads its network lacks start with no effect): a policy spec
+    as opponent's, one agent for every learner or one per learner, trained with this run's
+    features; `opponent`: the run's frozen opponent (1v1 from the 1v0 agent, 2v2 from the 1v1
+    team). Only a fresh run uses it. Not the paper's (it trains every stage from scratch): a lever."""
+    actor_hold: int = 0
+    """Env steps (per seed) from the start in which the actors do not learn (their learning rate
+    is 0) while the critics do: with init_actor, so that the untrained critics' first gradients
+    do not undo the actor the run starts from."""
     devices: int = 0
     """Devices the matches and buffers are sharded over (0: all visible); num_envs, batch_size,
     buffer_size and eval_episodes must be multiples of it."""
@@ -195,7 +205,10 @@ class TrainConfig:
         require_positive(self, ("num_seeds", "num_envs", "total_steps", "batch_size", "buffer_size",
                                 "iters_per_chunk", "eval_episodes", "eval_every", "checkpoint_every",
                                 "snapshot_every", "keep_checkpoints", "n_step", "ls_iterations"))
-        require_positive(self, ("updates_per_iter", "random_steps", "learning_starts", "devices"), minimum=0)
+        require_positive(self, ("updates_per_iter", "random_steps", "learning_starts", "devices", "actor_hold"),
+                         minimum=0)
+        if self.init_actor == "opponent" and not self.teams[1]:
+            bad("init_actor", f"a policy spec in stage={self.stage}, which has no opponent to start from")
         require_seed(self)
         if self.lr_per_seed and len(self.lr_per_seed) != self.num_seeds:
             bad("lr_per_seed", f"one learning rate per seed: {self.num_seeds} (num_seeds)")

@@ -63,6 +63,34 @@ def load_opponents(cfg: TrainConfig):
         raise ConfigError(f"opponent={str(e).splitlines()[0]}") from None
 
 
+def load_init_actor(cfg: TrainConfig, net):
+    """cfg.init_actor's agents as a policy.Team of the run's learners (params [learners, ...]),
+    checked to start actors of the run's network `net` (transfer.transfer_actor), or None without
+    init_actor. Raises ConfigError naming the spec when it cannot start them: unreadable, another
+    number of agents, another observation (features) or a network that does not carry over."""
+    if not cfg.init_actor:
+        return None
+    import jax
+
+    from mjx_soccer.agents.networks import init_params
+    from mjx_soccer.agents.policy import load_team
+    from mjx_soccer.agents.transfer import transfer_actor
+    spec = cfg.opponent if cfg.init_actor == "opponent" else cfg.init_actor
+    try:
+        team = load_team(spec, cfg.teams[0])
+    except (OSError, ValueError, KeyError) as e:
+        raise ConfigError(f"init_actor={str(e).splitlines()[0]}") from None
+    if team.features != cfg.features:
+        raise ConfigError(f"init_actor={spec!r} is not allowed: its agents were trained with features="
+                          f"{team.features!r}, this run's learners observe features={cfg.features!r}")
+    try:
+        jax.eval_shape(lambda p, k: transfer_actor(jax.tree.map(lambda x: x[0], p), team.net, net,
+                                                   init_params(net, k)[0]), team.params, jax.random.PRNGKey(0))
+    except ValueError as e:
+        raise ConfigError(f"init_actor={spec!r} is not allowed: {e}") from None
+    return team
+
+
 def check_memory(cfg: TrainConfig, trainer) -> None:
     """ConfigError, before anything is compiled or written, if the run's state alone (matches,
     learners, replay buffers) does not fit the device's memory. The compiled chunk needs more
@@ -120,6 +148,9 @@ def run(cfg: TrainConfig, *, max_chunks: int | None = None, log=print) -> dict:
     except ValueError as e:  # devices that do not divide the sizes: refused before anything is written
         raise ConfigError(str(e)) from None
     check_memory(cfg, trainer)
+    ckpt_dir = os.path.join(run_dir, "checkpoints")  # a run that resumes starts from its checkpoint instead
+    resuming = os.path.isdir(ckpt_dir) and any(name.isdigit() for name in os.listdir(ckpt_dir))
+    init_actor = None if resuming else load_init_actor(cfg, trainer.net)
     primary = is_primary()  # in a multi-host run only process 0 writes the run's files (orbax's checkpoints: all)
     os.makedirs(run_dir, exist_ok=True)
     if primary:
@@ -137,10 +168,10 @@ def run(cfg: TrainConfig, *, max_chunks: int | None = None, log=print) -> dict:
                               f"features={saved_away or cfg.features!r}; resume against that opponent")
     if primary:
         checkpoint.write_json(layout_path, {"devices": trainer.num_devices, "away_features": away})
-    mngr = checkpoint.manager(os.path.join(run_dir, "checkpoints"), cfg.keep_checkpoints)
+    mngr = checkpoint.manager(ckpt_dir, cfg.keep_checkpoints)
     if (mngr.latest_step() or 0) < cfg.num_iters:  # chunks to run: their program compiles while
         trainer.compile_chunk_ahead(opponents)  # init (the env's reset) compiles and runs
-    runner = trainer.init(jax.random.PRNGKey(cfg.seed))
+    runner = trainer.init(jax.random.PRNGKey(cfg.seed), start=init_actor)
     metrics_path = os.path.join(run_dir, "metrics.jsonl")
     if mngr.latest_step() is not None:
         step, runner = checkpoint.restore(mngr, runner)

@@ -1,5 +1,7 @@
 """Learner building blocks: replay ring buffer, experience sharing, networks, TD3 update."""
 
+import re
+
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -137,6 +139,71 @@ def test_pooled_network_ignores_opponent_order():
     plain = NetworkConfig(n_opponents=2, n_teammates=1)
     pa, _ = init_params(plain, jax.random.PRNGKey(0))
     assert not np.allclose(Actor(plain).apply({"params": pa}, obs), Actor(plain).apply({"params": pa}, swapped))
+
+
+SOLO, DUEL = NetworkConfig(), NetworkConfig(n_opponents=1)
+TEAM = NetworkConfig(n_opponents=2, n_teammates=1, pool_opponents=True)
+
+
+@pytest.mark.parametrize("src,dst", [(SOLO, DUEL), (SOLO, TEAM), (DUEL, TEAM), (DUEL, DUEL), (TEAM, TEAM),
+                                     (DUEL, NetworkConfig(n_opponents=2, n_teammates=1))],
+                         ids=["1v0-1v1", "1v0-2v2", "1v1-2v2", "1v1-1v1", "2v2-2v2", "1v1-2v2-unpooled"])
+def test_a_transferred_actor_acts_as_its_source_on_the_source_s_view(src, dst):
+    """transfer_actor: the dst actor's parameters (fresh's tree and shapes) act as the src agent
+    does on its view of the match (policy.view_indices, member 0): exactly where dst's extra heads
+    start with zero trunk rows, and where pooled opponents coincide (min = max); the players src
+    does not read do not move the action; a head src lacks is fresh's."""
+    from mjx_soccer.agents.policy import view_indices
+    from mjx_soccer.agents.transfer import transfer_actor
+
+    sp, fresh = init_params(src, jax.random.PRNGKey(0))[0], init_params(dst, jax.random.PRNGKey(1))[0]
+    sp = jax.tree.map(lambda x: x + 0.05 * jax.random.normal(jax.random.PRNGKey(2), x.shape), sp)  # a non-zero output
+    dp = transfer_actor(sp, src, dst, fresh)
+    assert jax.tree.structure(dp) == jax.tree.structure(fresh)
+    assert [x.shape for x in jax.tree.leaves(dp)] == [x.shape for x in jax.tree.leaves(fresh)]
+    obs = jax.random.uniform(jax.random.PRNGKey(3), (64, dst.observation_size), minval=-1)
+    if dst.pool_opponents and not src.pool_opponents:
+        obs = obs.at[:, 24:30].set(obs[:, 18:24])  # the opponent src did not see is where the one it saw is
+    idx = view_indices(src, 0, dst.n_opponents, dst.n_teammates)
+    want = Actor(src).apply({"params": sp}, obs[:, idx])
+    got = Actor(dst).apply({"params": dp}, obs)
+    np.testing.assert_allclose(np.asarray(got), np.asarray(want), atol=1e-6)
+    assert float(jnp.std(want)) > 1e-3  # actions that vary: the comparison can fail
+    unseen = np.setdiff1d(np.arange(dst.observation_size), idx)
+    if not dst.pool_opponents or src.pool_opponents:  # unseen players, moved, change nothing
+        moved = obs.at[:, unseen].set(-obs[:, unseen])
+        np.testing.assert_allclose(np.asarray(Actor(dst).apply({"params": dp}, moved)), np.asarray(want), atol=1e-6)
+    if dst.n_teammates > src.n_teammates:
+        jax.tree.map(np.testing.assert_array_equal, dp["body"]["teammate_heads"], fresh["body"]["teammate_heads"])
+
+
+def test_a_pooled_actor_started_from_one_opponent_head_reads_two_by_their_midrange():
+    """1v1 -> 2v2: with two different opponents the transferred actor acts on the midrange of their
+    head outputs, not on either opponent alone: its actions differ from the source's on each."""
+    from mjx_soccer.agents.policy import view_indices
+    from mjx_soccer.agents.transfer import transfer_actor
+
+    sp = jax.tree.map(lambda x: x + 0.05 * jax.random.normal(jax.random.PRNGKey(2), x.shape),
+                      init_params(DUEL, jax.random.PRNGKey(0))[0])
+    dp = transfer_actor(sp, DUEL, TEAM, init_params(TEAM, jax.random.PRNGKey(1))[0])
+    obs = jax.random.uniform(jax.random.PRNGKey(3), (64, TEAM.observation_size), minval=-1)
+    got = np.asarray(Actor(TEAM).apply({"params": dp}, obs))
+    for member in (0, 1):
+        alone = Actor(DUEL).apply({"params": sp}, obs[:, view_indices(DUEL, member, 2, 1)])
+        assert not np.allclose(got, np.asarray(alone), atol=1e-4)
+
+
+@pytest.mark.parametrize("src,dst,needle", [
+    (NetworkConfig(head_sizes=(16, 16)), DUEL, "head_sizes=(16, 16) cannot start one with head_sizes=(32, 64)"),
+    (DUEL, SOLO, "an actor for 1 opponents and 0 teammates cannot start one for 0 and 0"),
+    (TEAM, NetworkConfig(n_opponents=2, n_teammates=1), "pools its opponents cannot start one with a head per"),
+    (NetworkConfig(n_opponents=2), TEAM, "2 opponent heads cannot start one that pools"),
+])
+def test_transfer_actor_refuses_a_network_that_does_not_carry_over(src, dst, needle):
+    from mjx_soccer.agents.transfer import transfer_actor
+
+    with pytest.raises(ValueError, match=re.escape(needle)):
+        transfer_actor(init_params(src, jax.random.PRNGKey(0))[0], src, dst, init_params(dst, jax.random.PRNGKey(1))[0])
 
 
 def _transitions(key, n, d=18):

@@ -119,6 +119,16 @@ def _tensorboard_scalars(logdir: str) -> dict[str, list[tuple[int, float]]]:
     (["anneal_lr=1e-4"], "anneal_lr='1e-4' is not allowed: true or false"),
     (["lr_per_seed=-1e-4"], "lr_per_seed=(-0.0001,) is not allowed: non-negative numbers"),
     (["stage=1v1", "opponent=shipped:1v0@1"], "opponent='shipped:1v0@1': the index after @ must be an agent index below 1"),
+    (["init_actor=opponent"], "init_actor='opponent' is not allowed: a policy spec in stage=1v0, which has no opponent"),
+    (["actor_hold=-1"], "actor_hold=-1 is not allowed: a non-negative integer"),
+    (["stage=1v1", "opponent=shipped:1v0", "init_actor=/no/such/run"], "init_actor='/no/such/run' does not exist"),
+    (["stage=1v1", "opponent=shipped:1v0", "init_actor=opponent", "features=v1"],
+     "init_actor='shipped:1v0' is not allowed: its agents were trained with features='authors', this run's learners "
+     "observe features='v1'"),
+    (["stage=1v1", "opponent=shipped:1v0", "init_actor=shipped:1v1", "preset=smoke"],
+     "init_actor='shipped:1v1' is not allowed: an actor with head_sizes=(32, 64) cannot start one with head_sizes=(16, 16)"),
+    (["stage=1v1", "opponent=shipped:1v0", "init_actor=shipped:2v2@0"],
+     "init_actor='shipped:2v2@0' is not allowed: an actor for 2 opponents and 1 teammates cannot start one for 1 and 0"),
     (["stage=1v1", f"opponent={ROOT}/configs"],
      f"opponent='{ROOT}/configs' is a directory without selected.msgpack: run `python -m mjx_soccer.select"),
 ])
@@ -536,6 +546,75 @@ def test_anneal_lr_steps_each_iteration_at_its_rate():
         np.testing.assert_allclose(np.asarray(a), np.asarray(b), rtol=1e-5, atol=1e-7)
     moved = [not np.allclose(a, b) for a, b in zip(jax.tree.leaves(a1.learners.critic), jax.tree.leaves(a2.learners.critic))]
     assert any(moved)  # the second iteration's updates ran
+
+
+def test_init_actor_starts_every_seed_s_learners_and_actor_hold_keeps_them_while_the_critics_learn():
+    """Trainer.init(start=team): every seed's learner and its target actor are transfer_actor of the
+    agent, the heads it lacks from that seed's own fresh actor (so the seeds differ there only);
+    the critics are the fresh run's. actor_hold=16 at 8 matches: the first two iterations step the
+    critics at the actor's rate 0, the third moves the actor."""
+    from mjx_soccer.agents.networks import NetworkConfig, init_params
+    from mjx_soccer.agents.policy import Team
+    from mjx_soccer.agents.td3 import TD3
+    from mjx_soccer.agents.transfer import transfer_actor
+    from mjx_soccer.training.loop import Trainer
+
+    cfg = parse_overrides(["stage=1v1", "preset=smoke", "num_seeds=2", "random_steps=0", "learning_starts=0",
+                           "updates_per_iter=2", "policy_delay=1", "actor_hold=16"])
+    trainer = Trainer(cfg)
+    solo = NetworkConfig(head_sizes=cfg.head_sizes, trunk_sizes=cfg.trunk_sizes)
+    agent = jax.tree.map(lambda x: x[None], init_params(solo, jax.random.PRNGKey(7))[0])
+    key = jax.random.PRNGKey(2)
+    plain, r0 = trainer.init(key), trainer.init(key, start=Team(agent, solo, ["a"], cfg.features))
+    leaves = lambda t: [np.asarray(x) for x in jax.tree.leaves(t)]  # noqa: E731
+    for s in range(2):
+        one = lambda t, s=s: jax.tree.map(lambda x: x[s, 0], t)  # noqa: E731
+        want = transfer_actor(jax.tree.map(lambda x: x[0], agent), solo, trainer.net, one(plain.learners.actor))
+        for got in (one(r0.learners.actor), one(r0.learners.target_actor)):
+            jax.tree.map(np.testing.assert_array_equal, got, want)
+    heads = r0.learners.actor["body"]["opponent_heads"]["kernel_0"]
+    assert not np.allclose(heads[0], heads[1])  # each seed's own fresh head
+    jax.tree.map(np.testing.assert_array_equal, r0.learners.critic, plain.learners.critic)
+    opponents = jax.tree.map(lambda x: x[:1], agent)
+    r1, _ = trainer.step(r0, opponents)
+    r2, _ = trainer.step(r1, opponents)
+    assert np.asarray(TD3.learning_rates(r2.learners)[0]).tolist() == [[0.0], [0.0]]
+    assert all(np.array_equal(a, b) for a, b in zip(leaves(r0.learners.actor), leaves(r2.learners.actor)))
+    assert any(not np.allclose(a, b) for a, b in zip(leaves(r0.learners.critic), leaves(r2.learners.critic)))
+    r3, _ = trainer.step(r2, opponents)
+    assert np.asarray(TD3.learning_rates(r3.learners)[0]).tolist() == [[np.float32(cfg.actor_lr)]] * 2
+    assert any(not np.allclose(a, b) for a, b in zip(leaves(r2.learners.actor), leaves(r3.learners.actor)))
+
+
+@pytest.mark.slow
+def test_a_1v1_run_starts_from_a_1v0_agent_with_init_actor(smoke_run, tmp_path):
+    """train stage=1v1 init_actor=FILE (the smoke 1v0 agent), the actor held for the whole run: its
+    final policy is that agent carried over (transfer_actor, the opponent head the seed's own fresh
+    one), although the critics learnt. Only a fresh run reads the file: the finished run, run
+    again without it, resumes from its checkpoint."""
+    import shutil
+
+    from mjx_soccer.agents.policy import net_from_meta
+    from mjx_soccer.agents.transfer import transfer_actor
+    from mjx_soccer.training.loop import Trainer
+
+    agent = str(tmp_path / "agent.msgpack")
+    shutil.copy(os.path.join(smoke_run[0], "final_policy.msgpack"), agent)
+    run_dir = str(tmp_path / "run")
+    args = ["stage=1v1", "preset=smoke", f"opponent={smoke_run[0]}/final_policy.msgpack", f"init_actor={agent}",
+            "actor_hold=800", f"run_dir={run_dir}"]
+    assert train.main(args) == 0
+    final, _ = checkpoint.load_params(os.path.join(run_dir, "final_policy.msgpack"))
+    cfg = parse_overrides(args)
+    trainer = Trainer(cfg)
+    fresh = jax.tree.map(lambda x: x[0, 0], trainer.init(jax.random.PRNGKey(cfg.seed)).learners.actor)
+    src, meta = checkpoint.load_params(agent)
+    want = transfer_actor(jax.tree.map(lambda x: x[0, 0], src), net_from_meta(meta), trainer.net, fresh)
+    jax.tree.map(lambda a, b: np.testing.assert_allclose(np.asarray(a)[0, 0], np.asarray(b), atol=1e-7), final, want)
+    rows = [json.loads(line) for line in open(os.path.join(run_dir, "metrics.jsonl"))]
+    assert rows[-1]["critic_loss"] > 0 and rows[-1]["env_steps"] == 800
+    os.remove(agent)
+    assert train.main(args) == 0
 
 
 def test_stagger_starts_spreads_the_first_time_limits_and_keeps_the_kick_offs():

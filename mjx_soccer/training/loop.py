@@ -32,6 +32,7 @@ from mjx_soccer.agents import replay
 from mjx_soccer.agents.networks import NetworkConfig, init_params
 from mjx_soccer.agents.policy import team_actions
 from mjx_soccer.agents.td3 import TD3, TD3State, Transition
+from mjx_soccer.agents.transfer import transfer_actor
 from mjx_soccer.config import TrainConfig
 from mjx_soccer.env import EnvState, SoccerEnv, vmap_matches
 from mjx_soccer.evaluation.match import Matches
@@ -150,11 +151,16 @@ class Trainer:
         self._compiled_chunk: concurrent.futures.Future | None = None  # compile_chunk_ahead
 
     # Initial state.
-    def init(self, key: jax.Array) -> Runner:
+    def init(self, key: jax.Array, start=None) -> Runner:
+        """The runner a fresh run starts from. start: a policy.Team of L agents (params [L, ...]
+        and their network) that every seed's learners l and their target actors start from
+        (transfer.transfer_actor from agent l, the heads it lacks from the learner's own fresh
+        actor; TrainConfig.init_actor)."""
         # Built directly into the mesh's shardings (on several hosts each process computes only
         # its own devices' shares).
         shardings = jax.tree.map(lambda x: x.sharding, self.runner_like)
-        runner = jax.jit(self._build, out_shardings=shardings)(key)
+        build = self._build if start is None else functools.partial(self._build_from, start=start)
+        runner = jax.jit(build, out_shardings=shardings)(key)
         # Distinct device buffers for every leaf (targets start equal to the online networks), so
         # that the whole runner can be donated; placed with the shardings the chunk's outputs have,
         # so that the second chunk does not compile again.
@@ -202,6 +208,12 @@ class Trainer:
         env, buffers = vmap_matches(shard, 2)(jnp.swapaxes(k_env, 0, 1))  # [D, S, ...]
         return Runner(env=env, learners=learners, buffers=buffers, key=k_run,
                       iteration=jnp.zeros((), jnp.int32), returns=jnp.zeros((D, cfg.num_seeds, self.local_envs)))
+
+    def _build_from(self, key: jax.Array, start) -> Runner:
+        runner = self._build(key)
+        one = functools.partial(transfer_actor, src=start.net, dst=self.net)
+        actor = jax.vmap(jax.vmap(lambda p, f: one(p, fresh=f)), in_axes=(None, 0))(start.params, runner.learners.actor)
+        return runner.replace(learners=runner.learners.replace(actor=actor, target_actor=actor))
 
     def base_learning_rates(self):
         """The (actor, critic) learning rates before any annealing: lr_per_seed as [S, 1] (seed s's
@@ -357,11 +369,14 @@ class Trainer:
         per_player = jax.tree.map(lambda x: jnp.swapaxes(x, 1, 2), trans)  # [S, A, E, ...]
         buffers = jax.vmap(jax.vmap(replay.add))(runner.buffers, per_player)
         runner = runner.replace(env=env, buffers=buffers)
-        if cfg.anneal_lr:  # this iteration's rates: full at iteration 0, 1/num_iters of them at the last
-            frac = 1.0 - runner.iteration.astype(jnp.float32) / cfg.num_iters
+        if cfg.anneal_lr or cfg.actor_hold:  # this iteration's rates
+            # anneal_lr: full at iteration 0, 1/num_iters of them at the last; actor_hold: no actor
+            # steps in the iterations that start before actor_hold env steps
+            frac = 1.0 - runner.iteration.astype(jnp.float32) / cfg.num_iters if cfg.anneal_lr else 1.0
             actor_lr, critic_lr = self.base_learning_rates()
-            runner = runner.replace(learners=self.agent.with_learning_rates(runner.learners, actor_lr * frac,
-                                                                            critic_lr * frac))
+            held = runner.iteration * cfg.num_envs < cfg.actor_hold
+            runner = runner.replace(learners=self.agent.with_learning_rates(
+                runner.learners, jnp.where(held, 0.0, actor_lr * frac), critic_lr * frac))
         started = (runner.iteration + 1) * cfg.num_envs >= cfg.learning_starts
         zero = {"critic_loss": jnp.zeros(()), "actor_loss": jnp.zeros(()), "actor_steps": jnp.zeros(()),
                 "q": jnp.zeros(())}
