@@ -80,6 +80,11 @@
 #   ct1v1       issue 4: 1v1 at a control step past HCT's (CT1V1, 0.2 s by default; evaluated at 0.05 s),
 #               one seed, otherwise hct1v1's run, against shipped:1v0, STEPS_1V1 (6M by default), no
 #               selection. About 6 minutes.
+#   warm2v2     issue 4: 2v2 with HCT against shipped:1v1, the learners starting as that agent
+#               (init_actor=opponent, actor_hold=500000), target2v2's shape, 6M steps, no selection.
+#               About 5 minutes.
+#   warm1v1     issue 4: 1v1 against shipped:1v0, the learner starting as that agent (init_actor=opponent,
+#               actor_hold=500000), hct1v1's seed 0 alone, 6M steps, no selection. About 5 minutes.
 #   repro2v2    the second half: 2v2 with HCT, 2 seeds, against OPPONENT_1V1 (repro1v1's selection) and
 #               its selection, then the same without HCT (0.05 s). About 26 minutes. (Its first
 #               half's selection, 2026-12-23, H200, came from `repro` with SEEDS_1V1=2 SEEDS_2V2=2;
@@ -548,7 +553,27 @@ ct1v1() {  # issue 4: HCT's gain is its action repeat, not its horizon (gamma1v1
 # 0.8x its env steps/s (twice the physics per env step again) and, if the repeat is the lever,
 # more success per env step early; evaluation at 0.05 s may cost it later (the policy acts four
 # times as often as it was trained to)
+# (Ran 2026-12-24 to 2.2M, H200, cut by the budget: 66.8 / 70.8 % at 1-2M, 21,468 env steps/s.)
 SEEDS_1V1=${SEEDS_1V1:-1} CT1V1=${CT1V1:-0.2} STEPS_1V1=${STEPS_1V1:-6000000} hct1v1
+}
+warm2v2() {  # issue 4's 2v2 target: the learners start as the frozen 1v1 agent (init_actor=opponent:
+# its own, opponent and trunk layers; the teammate head added with zero trunk rows, its one
+# opponent head shared by both opponents, half its trunk rows to the min and half to the max),
+# the actors held for the first 500k env steps while the critics learn. The baseline, from
+# scratch in the same shape (2026-12-24, H200, 281 s): 7.2 / 15.9 / 26.6 / 27.8 / 30.3 / 30.0 % at
+# 1-6M against shipped:1v1. Predicted: near 50 % from the first evaluation (a copy of the
+# opponent in each position), then rising as team play is learnt; the same env steps/s
+# (Ran 2026-12-24, H200: 6.4 / 15.8 / 27.8 / 27.7 / 29.3 / 34.4 %, 39,171 env steps/s: the start,
+# 45.2 % on the CPU, is lost by 1M.)
+ablate 2v2 shipped:1v1 "init_actor=opponent actor_hold=500000" "$SHAPE2V2 total_steps=${STEPS_2V2:-6000000}"
+}
+warm1v1() {  # issue 4's 1v1 target: the learner starts as the frozen 1v0 agent (init_actor=opponent:
+# an opponent head with zero trunk rows), its actor held for the first 500k env steps. hct1v1's
+# seed 0 alone is the baseline (60.7 / 70.8 / 72.4 / 76.3 / 79.3 / 78.7 % at 1-6M, 2026-12-24,
+# H200). Predicted: ahead of it from 1M (the 1v0 agent already scores alone), the same plateau
+# or above it if the losses left are kick-offs a stronger start wins
+# (Ran 2026-12-24, H200: 48.1 / 65.3 / 68.1 / 75.3 / 75.0 / 74.0 %, under the baseline throughout.)
+ablate 1v1 shipped:1v0 "init_actor=opponent actor_hold=500000" "$SHAPE256 total_steps=${STEPS_1V1:-6000000}"
 }
 share1v1() {  # issue 4: 1v1 with three quarters of each batch from the 1v0 opponent's buffer
 # (es_share=0.75; the paper's ES: half), otherwise as the 2026-12-23 curriculum's 1v1 (68.6 % at 9M,
@@ -876,6 +901,8 @@ case "$PLAN" in
   hct1v1) hct1v1 ;;
   gamma1v1) gamma1v1 ;;
   ct1v1) ct1v1 ;;
+  warm2v2) warm2v2 ;;
+  warm1v1) warm1v1 ;;
   bf16train) bf16train ;;
   v1pair) v1pair ;;
   authors1v1) authors1v1 ;;
