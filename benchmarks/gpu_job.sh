@@ -81,10 +81,11 @@
 #               one seed, otherwise hct1v1's run, against shipped:1v0, STEPS_1V1 (6M by default), no
 #               selection. About 6 minutes.
 #   warm2v2     issue 4: 2v2 with HCT against shipped:1v1, the learners starting as that agent
-#               (init_actor=opponent, actor_hold=500000), target2v2's shape, 6M steps, no selection.
-#               About 5 minutes.
+#               (init_actor=opponent, actor_hold=500000; WARM sets other settings), target2v2's shape,
+#               6M steps, no selection. About 5 minutes. Run 2026-12-24 (H200): the start lost by 1M.
 #   warm1v1     issue 4: 1v1 against shipped:1v0, the learner starting as that agent (init_actor=opponent,
-#               actor_hold=500000), hct1v1's seed 0 alone, 6M steps, no selection. About 5 minutes.
+#               actor_hold=500000; WARM), hct1v1's seed 0 alone, 6M steps, no selection. About 5 minutes.
+#               Run 2026-12-24 (H200): under the run from scratch throughout.
 #   repro2v2    the second half: 2v2 with HCT, 2 seeds, against OPPONENT_1V1 (repro1v1's selection) and
 #               its selection, then the same without HCT (0.05 s). About 26 minutes. (Its first
 #               half's selection, 2026-12-23, H200, came from `repro` with SEEDS_1V1=2 SEEDS_2V2=2;
@@ -565,7 +566,9 @@ warm2v2() {  # issue 4's 2v2 target: the learners start as the frozen 1v1 agent 
 # opponent in each position), then rising as team play is learnt; the same env steps/s
 # (Ran 2026-12-24, H200: 6.4 / 15.8 / 27.8 / 27.7 / 29.3 / 34.4 %, 39,171 env steps/s: the start,
 # 45.2 % on the CPU, is lost by 1M.)
-ablate 2v2 shipped:1v1 "init_actor=opponent actor_hold=500000" "$SHAPE2V2 total_steps=${STEPS_2V2:-6000000}"
+# WARM sets the start's other settings (next: WARM="actor_hold=2000000", whether the critics
+# need longer; WARM="actor_hold=500000 actor_lr=1e-4", whether the actor's steps undo the start)
+ablate 2v2 shipped:1v1 "init_actor=opponent ${WARM:-actor_hold=500000}" "$SHAPE2V2 total_steps=${STEPS_2V2:-6000000}"
 }
 warm1v1() {  # issue 4's 1v1 target: the learner starts as the frozen 1v0 agent (init_actor=opponent:
 # an opponent head with zero trunk rows), its actor held for the first 500k env steps. hct1v1's
@@ -573,7 +576,7 @@ warm1v1() {  # issue 4's 1v1 target: the learner starts as the frozen 1v0 agent 
 # H200). Predicted: ahead of it from 1M (the 1v0 agent already scores alone), the same plateau
 # or above it if the losses left are kick-offs a stronger start wins
 # (Ran 2026-12-24, H200: 48.1 / 65.3 / 68.1 / 75.3 / 75.0 / 74.0 %, under the baseline throughout.)
-ablate 1v1 shipped:1v0 "init_actor=opponent actor_hold=500000" "$SHAPE256 total_steps=${STEPS_1V1:-6000000}"
+ablate 1v1 shipped:1v0 "init_actor=opponent ${WARM:-actor_hold=500000}" "$SHAPE256 total_steps=${STEPS_1V1:-6000000}"  # WARM: as warm2v2's
 }
 share1v1() {  # issue 4: 1v1 with three quarters of each batch from the 1v0 opponent's buffer
 # (es_share=0.75; the paper's ES: half), otherwise as the 2026-12-23 curriculum's 1v1 (68.6 % at 9M,
