@@ -554,7 +554,7 @@ ct1v1() {  # issue 4: HCT's gain is its action repeat, not its horizon (gamma1v1
 # 0.8x its env steps/s (twice the physics per env step again) and, if the repeat is the lever,
 # more success per env step early; evaluation at 0.05 s may cost it later (the policy acts four
 # times as often as it was trained to)
-# (Ran 2026-12-24 to 2.2M, H200, cut by the budget: 66.8 / 70.8 % at 1-2M, 21,468 env steps/s.)
+# (Ran 2026-12-24 to 2.36M, H200, cut by the budget: 66.8 / 70.8 % at 1-2M, 21,468 env steps/s.)
 SEEDS_1V1=${SEEDS_1V1:-1} CT1V1=${CT1V1:-0.2} STEPS_1V1=${STEPS_1V1:-6000000} hct1v1
 }
 warm2v2() {  # issue 4's 2v2 target: the learners start as the frozen 1v1 agent (init_actor=opponent:
