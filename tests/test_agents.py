@@ -146,8 +146,12 @@ TEAM = NetworkConfig(n_opponents=2, n_teammates=1, pool_opponents=True)
 
 
 @pytest.mark.parametrize("src,dst", [(SOLO, DUEL), (SOLO, TEAM), (DUEL, TEAM), (DUEL, DUEL), (TEAM, TEAM),
-                                     (DUEL, NetworkConfig(n_opponents=2, n_teammates=1))],
-                         ids=["1v0-1v1", "1v0-2v2", "1v1-2v2", "1v1-1v1", "2v2-2v2", "1v1-2v2-unpooled"])
+                                     (DUEL, NetworkConfig(n_opponents=2, n_teammates=1)),
+                                     (NetworkConfig(trunk_sizes=(64,)), NetworkConfig(n_opponents=1, trunk_sizes=(64,))),
+                                     (NetworkConfig(trunk_sizes=(64, 64, 64)),
+                                      NetworkConfig(n_opponents=2, n_teammates=1, pool_opponents=True, trunk_sizes=(64, 64, 64)))],
+                         ids=["1v0-1v1", "1v0-2v2", "1v1-2v2", "1v1-1v1", "2v2-2v2", "1v1-2v2-unpooled",
+                              "1v0-1v1-one-layer-trunk", "1v0-2v2-three-layer-trunk"])
 def test_a_transferred_actor_acts_as_its_source_on_the_source_s_view(src, dst):
     """transfer_actor: the dst actor's parameters (fresh's tree and shapes) act as the src agent
     does on its view of the match (policy.view_indices, member 0): exactly where dst's extra heads

@@ -59,7 +59,8 @@ def transfer_actor(src_params, src: NetworkConfig, dst: NetworkConfig, fresh):
     if src == dst:
         return jax.tree.map(jnp.asarray, src_params)
     s, f = src_params["body"], fresh["body"]
-    body = {"own_heads": s["own_heads"], "Dense_1": s["Dense_1"]}
+    # the own heads and the trunk past its first layer (Dense_1, ...) as they are
+    body = {k: v for k, v in s.items() if k == "own_heads" or (k.startswith("Dense_") and k != "Dense_0")}
     h = dst.head_sizes[-1]
     kernel = s["Dense_0"]["kernel"]
     src_rows = {}  # block name -> [n blocks, h, trunk] of src's first trunk layer
