@@ -82,9 +82,9 @@
 #               selection. About 6 minutes.
 #   warm2v2     issue 4: 2v2 with HCT against shipped:1v1, the learners starting as that agent
 #               (init_actor=opponent, actor_hold=500000; WARM sets other settings), target2v2's shape,
-#               6M steps, no selection. About 5 minutes. Run 2026-12-24 (H200): the start lost by 1M.
+#               6M steps, no selection. About 6 minutes (H200). Run 2026-12-24 (H200): the start lost by 1M.
 #   warm1v1     issue 4: 1v1 against shipped:1v0, the learner starting as that agent (init_actor=opponent,
-#               actor_hold=500000; WARM), hct1v1's seed 0 alone, 6M steps, no selection. About 5 minutes.
+#               actor_hold=500000; WARM), hct1v1's seed 0 alone, 6M steps, no selection. About 6 minutes (H200).
 #               Run 2026-12-24 (H200): under the run from scratch throughout.
 #   repro2v2    the second half: 2v2 with HCT, 2 seeds, against OPPONENT_1V1 (repro1v1's selection) and
 #               its selection, then the same without HCT (0.05 s). About 26 minutes. (Its first
