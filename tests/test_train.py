@@ -617,6 +617,26 @@ def test_a_1v1_run_starts_from_a_1v0_agent_with_init_actor(smoke_run, tmp_path):
     assert train.main(args) == 0
 
 
+def test_the_warm_up_and_the_updates_keep_their_schedule_past_2_31_env_steps():
+    """Iteration 2**28 + 1 at 8 matches is past 2**31 env steps, where iteration * num_envs wraps
+    in int32: the iteration still acts on the policy (random_steps is long past: the learners'
+    actions are the policy's plus noise of 0.1 around near-zero initial actions) and updates
+    (learning_starts long past), and actor_hold, long past too, holds nothing."""
+    from mjx_soccer.training.loop import Trainer
+
+    cfg = parse_overrides(["stage=1v0", "preset=smoke", "updates_per_iter=2", "policy_delay=1", "actor_hold=16"])
+    trainer = Trainer(cfg)
+    r0 = trainer.init(jax.random.PRNGKey(1))
+    late = r0.replace(iteration=jax.numpy.asarray(2**28 + 1, jax.numpy.int32))
+    r1, metrics = trainer.step(late, None)
+    written = np.asarray(r1.buffers.data.action)[:, 0, 0, :trainer.local_envs]  # [devices, seeds, players, slots]
+    assert np.asarray(r1.buffers.size).tolist() == [[[trainer.local_envs]]] * trainer.num_devices
+    assert np.abs(written).max() < 0.6  # not uniform in [-1, 1]
+    assert float(metrics["critic_loss"]) > 0  # the updates ran (before learning_starts: 0)
+    moved = [not np.allclose(a, b) for a, b in zip(jax.tree.leaves(late.learners.actor), jax.tree.leaves(r1.learners.actor))]
+    assert any(moved)  # and stepped the actor
+
+
 def test_stagger_starts_spreads_the_first_time_limits_and_keeps_the_kick_offs():
     from mjx_soccer.training.loop import Trainer
 

@@ -98,6 +98,13 @@ def _in_background(name: str, fn) -> concurrent.futures.Future:
     return future
 
 
+def _iterations_for(env_steps: int, num_envs: int) -> int:
+    """The iterations it takes to reach env_steps per seed (ceil): the loop compares iteration
+    counts with it rather than iteration * num_envs with env_steps, an int32 product that wraps
+    past 2**31 env steps per seed."""
+    return -(-env_steps // num_envs)
+
+
 def _device_key(key: jax.Array) -> jax.Array:
     """A key of this device: fold_in(key, device index) inside the sharded loop."""
     return jax.random.fold_in(key, jax.lax.axis_index(AXIS))
@@ -264,7 +271,7 @@ class Trainer:
         keys: [S], one per seed."""
         cfg, agent, L = self.cfg, self.agent, self.num_learners
         obs = runner.env.obs  # [S, E, A, D]
-        warm = runner.iteration * cfg.num_envs < cfg.random_steps
+        warm = runner.iteration < _iterations_for(cfg.random_steps, cfg.num_envs)
 
         def one_seed(actors, o, k):  # actors: [L, ...]; o: [E, A, D]
             k_noise, k_uniform = jax.random.split(k)
@@ -374,10 +381,10 @@ class Trainer:
             # steps in the iterations that start before actor_hold env steps
             frac = 1.0 - runner.iteration.astype(jnp.float32) / cfg.num_iters if cfg.anneal_lr else 1.0
             actor_lr, critic_lr = self.base_learning_rates()
-            held = runner.iteration * cfg.num_envs < cfg.actor_hold
+            held = runner.iteration < _iterations_for(cfg.actor_hold, cfg.num_envs)
             runner = runner.replace(learners=self.agent.with_learning_rates(
                 runner.learners, jnp.where(held, 0.0, actor_lr * frac), critic_lr * frac))
-        started = (runner.iteration + 1) * cfg.num_envs >= cfg.learning_starts
+        started = runner.iteration + 1 >= _iterations_for(cfg.learning_starts, cfg.num_envs)
         zero = {"critic_loss": jnp.zeros(()), "actor_loss": jnp.zeros(()), "actor_steps": jnp.zeros(()),
                 "q": jnp.zeros(())}
         if cfg.updates_per_iter:
