@@ -65,16 +65,13 @@ def load_opponents(cfg: TrainConfig):
 
 def load_init_actor(cfg: TrainConfig, net):
     """cfg.init_actor's agents as a policy.Team of the run's learners (params [learners, ...]),
-    checked to start actors of the run's network `net` (transfer.transfer_actor), or None without
+    checked to start actors of the run's network `net` (transfer.check_transfer), or None without
     init_actor. Raises ConfigError naming the spec when it cannot start them: unreadable, another
     number of agents, another observation (features) or a network that does not carry over."""
     if not cfg.init_actor:
         return None
-    import jax
-
-    from mjx_soccer.agents.networks import init_params
     from mjx_soccer.agents.policy import load_team
-    from mjx_soccer.agents.transfer import transfer_actor
+    from mjx_soccer.agents.transfer import check_transfer
     spec = cfg.opponent if cfg.init_actor == "opponent" else cfg.init_actor
     try:
         team = load_team(spec, cfg.teams[0])
@@ -84,8 +81,7 @@ def load_init_actor(cfg: TrainConfig, net):
         raise ConfigError(f"init_actor={spec!r} is not allowed: its agents were trained with features="
                           f"{team.features!r}, this run's learners observe features={cfg.features!r}")
     try:
-        jax.eval_shape(lambda p, k: transfer_actor(jax.tree.map(lambda x: x[0], p), team.net, net,
-                                                   init_params(net, k)[0]), team.params, jax.random.PRNGKey(0))
+        check_transfer(team.net, net)
     except ValueError as e:
         raise ConfigError(f"init_actor={spec!r} is not allowed: {e}") from None
     return team

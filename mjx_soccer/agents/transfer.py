@@ -36,7 +36,8 @@ def _blocks(net: NetworkConfig) -> dict[str, int]:
             "teammates": net.n_teammates}
 
 
-def _check(src: NetworkConfig, dst: NetworkConfig) -> None:
+def check_transfer(src: NetworkConfig, dst: NetworkConfig) -> None:
+    """ValueError, naming what differs, if an actor of network `src` cannot start one of `dst`."""
     for name in ("head_sizes", "trunk_sizes", "action_dim"):
         if getattr(src, name) != getattr(dst, name):
             raise ValueError(f"an actor with {name}={getattr(src, name)} cannot start one with "
@@ -55,7 +56,7 @@ def transfer_actor(src_params, src: NetworkConfig, dst: NetworkConfig, fresh):
     """The actor parameters of network `dst` that start from `src_params` (one actor of network
     `src`, no leading axes); `fresh`: an initialised dst actor (networks.init_params) whose heads
     fill what src lacks. ValueError if src's layers differ or it reads more players than dst."""
-    _check(src, dst)
+    check_transfer(src, dst)
     if src == dst:
         return jax.tree.map(jnp.asarray, src_params)
     s, f = src_params["body"], fresh["body"]
