@@ -83,6 +83,7 @@
 #   warm2v2     issue 4: 2v2 with HCT against shipped:1v1, the learners starting as that agent
 #               (init_actor=opponent, actor_hold=500000; WARM sets other settings), target2v2's shape,
 #               6M steps, no selection. About 6 minutes (H200). Run 2026-12-24 (H200): the start lost by 1M.
+#   warmhold2v2 warm2v2 with actor_hold=2000000; warmlr2v2: with actor_lr=1e-4 (held 500k). About 6 minutes each.
 #   warm1v1     issue 4: 1v1 against shipped:1v0, the learner starting as that agent (init_actor=opponent,
 #               actor_hold=500000; WARM), hct1v1's seed 0 alone, 6M steps, no selection. About 6 minutes (H200).
 #               Run 2026-12-24 (H200): under the run from scratch throughout.
@@ -570,6 +571,15 @@ warm2v2() {  # issue 4's 2v2 target: the learners start as the frozen 1v1 agent 
 # need longer; WARM="actor_hold=500000 actor_lr=1e-4", whether the actor's steps undo the start)
 ablate 2v2 shipped:1v1 "init_actor=opponent ${WARM:-actor_hold=500000}" "$SHAPE2V2 total_steps=${STEPS_2V2:-6000000}"
 }
+warmhold2v2() {  # warm2v2 with the actors held four times as long (actor_hold=2000000): whether the
+# critics, whose loss still rose at 500k, need longer before the actors follow them. Predicted: the
+# start (about 45 % against shipped:1v1) holds to 2M, then keeps more of it than warm2v2 did
+WARM="actor_hold=2000000" warm2v2
+}
+warmlr2v2() {  # warm2v2 with the actor learning a third as fast after its hold (actor_lr=1e-4): whether
+# the actor's steps on a young critic undo the start. Predicted: a slower drop from the start
+WARM="actor_hold=500000 actor_lr=1e-4" warm2v2
+}
 warm1v1() {  # issue 4's 1v1 target: the learner starts as the frozen 1v0 agent (init_actor=opponent:
 # an opponent head with zero trunk rows), its actor held for the first 500k env steps. hct1v1's
 # seed 0 alone is the baseline (60.7 / 70.8 / 72.4 / 76.3 / 79.3 / 78.7 % at 1-6M, 2026-12-24,
@@ -906,6 +916,8 @@ case "$PLAN" in
   ct1v1) ct1v1 ;;
   warm2v2) warm2v2 ;;
   warm1v1) warm1v1 ;;
+  warmhold2v2) warmhold2v2 ;;
+  warmlr2v2) warmlr2v2 ;;
   bf16train) bf16train ;;
   v1pair) v1pair ;;
   authors1v1) authors1v1 ;;
