@@ -84,6 +84,8 @@
 #               (init_actor=opponent, actor_hold=500000; WARM sets other settings), target2v2's shape,
 #               6M steps, no selection. About 6 minutes (H200). Run 2026-12-24 (H200): the start lost by 1M.
 #   warmhold2v2 warm2v2 with actor_hold=2000000; warmlr2v2: with actor_lr=1e-4 (held 500k). About 6 minutes each.
+#   anchor2v2   warm2v2 with actor_anchor=0.4 (ANCHOR; the actors kept near the start); anchordecay2v2: the
+#               anchor decaying to 0 at 4M (ANCHOR_STEPS). About 6 minutes each.
 #   warm1v1     issue 4: 1v1 against shipped:1v0, the learner starting as that agent (init_actor=opponent,
 #               actor_hold=500000; WARM), hct1v1's seed 0 alone, 6M steps, no selection. About 6 minutes (H200).
 #               Run 2026-12-24 (H200): under the run from scratch throughout.
@@ -580,6 +582,15 @@ warmlr2v2() {  # warm2v2 with the actor learning a third as fast after its hold 
 # the actor's steps on a young critic undo the start. Predicted: a slower drop from the start
 WARM="actor_hold=500000 actor_lr=1e-4" warm2v2
 }
+anchor2v2() {  # warm2v2 with the anchor term (actor_anchor=0.4: TD3+BC's alpha 2.5) keeping the actors
+# near the start after the hold: whether the team keeps the start's 45 % and builds on it.
+# Predicted: about 45 % from 1M, rising slowly (the anchor limits how far the actors move)
+WARM="actor_hold=500000 actor_anchor=${ANCHOR:-0.4} ${ANCHOR_STEPS:+actor_anchor_steps=$ANCHOR_STEPS}" warm2v2
+}
+anchordecay2v2() {  # anchor2v2 with the anchor decaying to 0 at 4M env steps (actor_anchor_steps):
+# the start kept early, the actors free by the end. Predicted: anchor2v2's early figures, then above them
+ANCHOR_STEPS=${ANCHOR_STEPS:-4000000} anchor2v2
+}
 warm1v1() {  # issue 4's 1v1 target: the learner starts as the frozen 1v0 agent (init_actor=opponent:
 # an opponent head with zero trunk rows), its actor held for the first 500k env steps. hct1v1's
 # seed 0 alone is the baseline (60.7 / 70.8 / 72.4 / 76.3 / 79.3 / 78.7 % at 1-6M, 2026-12-24,
@@ -918,6 +929,8 @@ case "$PLAN" in
   warm1v1) warm1v1 ;;
   warmhold2v2) warmhold2v2 ;;
   warmlr2v2) warmlr2v2 ;;
+  anchor2v2) anchor2v2 ;;
+  anchordecay2v2) anchordecay2v2 ;;
   bf16train) bf16train ;;
   v1pair) v1pair ;;
   authors1v1) authors1v1 ;;

@@ -173,6 +173,12 @@ class TrainConfig:
     """Env steps (per seed) from the start in which the actors do not learn (their learning rate
     is 0) while the critics do: with init_actor, so that the untrained critics' first gradients
     do not undo the actor the run starts from."""
+    actor_anchor: float = 0.0
+    """With init_actor: the weight of a term in the actor's loss that keeps it near the actor the
+    run starts from (TD3.update_actor: TD3+BC's form, weight times mean|Q| times the mean square
+    between the two actors' actions on the batch; TD3+BC's alpha = 2.5 is 0.4 here); 0: none."""
+    actor_anchor_steps: int = 0
+    """Env steps (per seed) over which actor_anchor decays linearly to 0 (0: it stays)."""
     devices: int = 0
     """Devices the matches and buffers are sharded over (0: all visible); num_envs, batch_size,
     buffer_size and eval_episodes must be multiples of it."""
@@ -205,8 +211,12 @@ class TrainConfig:
         require_positive(self, ("num_seeds", "num_envs", "total_steps", "batch_size", "buffer_size",
                                 "iters_per_chunk", "eval_episodes", "eval_every", "checkpoint_every",
                                 "snapshot_every", "keep_checkpoints", "n_step", "ls_iterations"))
-        require_positive(self, ("updates_per_iter", "random_steps", "learning_starts", "devices", "actor_hold"),
-                         minimum=0)
+        require_positive(self, ("updates_per_iter", "random_steps", "learning_starts", "devices", "actor_hold",
+                                "actor_anchor_steps"), minimum=0)
+        if not (math.isfinite(self.actor_anchor) and self.actor_anchor >= 0):
+            bad("actor_anchor", "a non-negative number")
+        if self.actor_anchor and not self.init_actor:
+            bad("actor_anchor", "0 without init_actor (the anchor is the actor the run starts from)")
         if self.init_actor == "opponent" and not self.teams[1]:
             bad("init_actor", f"a policy spec in stage={self.stage}, which has no opponent to start from")
         require_seed(self)

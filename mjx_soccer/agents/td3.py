@@ -75,6 +75,9 @@ class TD3State:
     actor_opt: Any
     critic_opt: Any
     step: jax.Array  # i32: critic updates done
+    anchor: Any = None
+    """Actor parameters the actor is pulled towards (update_actor's anchor term; the training loop
+    sets the actor a run starts from, TrainConfig.actor_anchor), frozen; None: no anchor term."""
 
     def replace(self, **changes) -> "TD3State":
         return dataclasses.replace(self, **changes)
@@ -162,22 +165,37 @@ class TD3:
         """Whether the update that brought the count to `step` also updates the actor and targets."""
         return step % self.cfg.policy_delay == 0
 
-    def update_actor(self, state: TD3State, batch: Transition) -> tuple[TD3State, jax.Array]:
-        """The delayed step: the actor ascends the first critic; then the soft target updates."""
+    def update_actor(self, state: TD3State, batch: Transition, anchor_weight=0.0) -> tuple[TD3State, dict]:
+        """The delayed step: the actor ascends the first critic; then the soft target updates.
+
+        With state.anchor, the loss adds anchor_weight * mean|Q_1| * mean((pi(s) - pi_anchor(s))^2),
+        TD3+BC's term (Fujimoto and Gu 2021: there alpha = 1 / anchor_weight = 2.5, towards the
+        dataset's actions) towards the anchor actor's actions, scaled by the critic's magnitude
+        (no gradient through it) so that the weight does not depend on the reward's scale.
+        Metrics: actor_loss (-mean Q_1) and, with an anchor, anchor_gap (the mean square)."""
         first = jax.tree.map(lambda x: x[0], state.critic["twins"])  # only Q_1 is needed
+        anchored = state.anchor is not None
+        if anchored:
+            a0 = jax.lax.stop_gradient(self.learn_actor.apply({"params": state.anchor}, batch.obs).astype(jnp.float32))
 
         def actor_loss(params):
             a = self.learn_actor.apply({"params": params}, batch.obs)
-            return -jnp.mean(self.first_critic.apply({"params": first}, batch.obs, a))
+            q = self.first_critic.apply({"params": first}, batch.obs, a)
+            q_loss = -jnp.mean(q)
+            if not anchored:
+                return q_loss, {"actor_loss": q_loss}
+            gap = jnp.mean((a.astype(jnp.float32) - a0) ** 2)
+            scale = jax.lax.stop_gradient(jnp.mean(jnp.abs(q)))
+            return q_loss + anchor_weight * scale * gap, {"actor_loss": q_loss, "anchor_gap": gap}
 
-        a_loss, g = jax.value_and_grad(actor_loss)(state.actor)
+        (_, metrics), g = jax.value_and_grad(actor_loss, has_aux=True)(state.actor)
         g = self._average(g)
         upd, actor_opt = self.actor_tx.update(g, state.actor_opt, state.actor)
         actor = optax.apply_updates(state.actor, upd)
         tau = self.cfg.tau
         return state.replace(actor=actor, actor_opt=actor_opt,
                              target_actor=optax.incremental_update(actor, state.target_actor, tau),
-                             target_critic=optax.incremental_update(state.critic, state.target_critic, tau)), a_loss
+                             target_critic=optax.incremental_update(state.critic, state.target_critic, tau)), metrics
 
     def update(self, state: TD3State, batch: Transition, key: jax.Array) -> tuple[TD3State, dict]:
         """One critic update; every policy_delay-th call also the actor and the targets.
@@ -185,6 +203,7 @@ class TD3:
         Under vmap the step count is batched and lax.cond runs both branches; the training loop
         therefore calls update_critic and update_actor itself, with one unbatched actor_due."""
         state, metrics = self.update_critic(state, batch, key)
-        state, a_loss = jax.lax.cond(self.actor_due(state.step), lambda s: self.update_actor(s, batch),
-                                     lambda s: (s, jnp.zeros(())), state)
-        return state, {**metrics, "actor_loss": a_loss}
+        idle = {"actor_loss": jnp.zeros(())} | ({"anchor_gap": jnp.zeros(())} if state.anchor is not None else {})
+        state, a_metrics = jax.lax.cond(self.actor_due(state.step), lambda s: self.update_actor(s, batch),
+                                        lambda s: (s, idle), state)
+        return state, {**metrics, **a_metrics}

@@ -212,6 +212,8 @@ class Trainer:
         learners, k_run, k_env = jax.vmap(one)(seeds)  # k_env: [S, D]
         if cfg.lr_per_seed:
             learners = self.agent.with_learning_rates(learners, *self.base_learning_rates())
+        if self.anchored:  # _build_from sets the actor the run starts from; a resumed run, its checkpoint's
+            learners = learners.replace(anchor=learners.actor)
         env, buffers = vmap_matches(shard, 2)(jnp.swapaxes(k_env, 0, 1))  # [D, S, ...]
         return Runner(env=env, learners=learners, buffers=buffers, key=k_run,
                       iteration=jnp.zeros((), jnp.int32), returns=jnp.zeros((D, cfg.num_seeds, self.local_envs)))
@@ -220,7 +222,8 @@ class Trainer:
         runner = self._build(key)
         one = functools.partial(transfer_actor, src=start.net, dst=self.net)
         actor = jax.vmap(jax.vmap(lambda p, f: one(p, fresh=f)), in_axes=(None, 0))(start.params, runner.learners.actor)
-        return runner.replace(learners=runner.learners.replace(actor=actor, target_actor=actor))
+        anchor = actor if self.anchored else None
+        return runner.replace(learners=runner.learners.replace(actor=actor, target_actor=actor, anchor=anchor))
 
     def base_learning_rates(self):
         """The (actor, critic) learning rates before any annealing: lr_per_seed as [S, 1] (seed s's
@@ -294,7 +297,25 @@ class Trainer:
         L, players = self.num_learners, self.env.num_players
         return [[l] + (list(range(L, players)) if self.cfg.es else []) for l in range(L)]
 
-    def _update_learners(self, runner: Runner, keys, grouped: bool | None = None):
+    @property
+    def anchored(self) -> bool:
+        """Whether the learners carry an anchor actor (TrainConfig.actor_anchor; TD3State.anchor)."""
+        return self.cfg.actor_anchor > 0
+
+    def anchor_weight(self, iteration):
+        """The anchor term's weight in an iteration: actor_anchor, decaying linearly to 0 at
+        actor_anchor_steps env steps (0: constant)."""
+        cfg = self.cfg
+        if not cfg.actor_anchor_steps:
+            return jnp.float32(cfg.actor_anchor)
+        frac = iteration.astype(jnp.float32) / _iterations_for(cfg.actor_anchor_steps, cfg.num_envs)
+        return cfg.actor_anchor * jnp.maximum(1.0 - frac, 0.0)
+
+    def _actor_idle(self) -> dict:
+        """update_actor's metrics of an update that does not step the actor."""
+        return {"actor_loss": jnp.zeros(())} | ({"anchor_gap": jnp.zeros(())} if self.anchored else {})
+
+    def _update_learners(self, runner: Runner, keys, grouped: bool | None = None, anchor_weight=None):
         """updates_per_iter TD3 updates for every seed and learner (ES batches where switched on).
 
         keys: [S], one per seed. Every learner of every seed updates in lockstep, so one step count
@@ -305,6 +326,7 @@ class Trainer:
         a GPU a cond copies its predicate to the host and waits, once per update). Otherwise
         (grouped=False, or a delay that does not divide) a lax.cond on the step count decides,
         which TD3.update under vmap could not do without computing the actor step every time.
+        anchor_weight: the anchor term's (None: anchor_weight at the runner's iteration).
         """
         cfg, L, agent = self.cfg, self.num_learners, self.agent
         sources = self.es_sources()
@@ -312,6 +334,8 @@ class Trainer:
         delay, U = agent.cfg.policy_delay, cfg.updates_per_iter
         if grouped is None:
             grouped = U % delay == 0
+        if anchor_weight is None:
+            anchor_weight = self.anchor_weight(runner.iteration)
 
         def critic_seed(learners, buffers, k):  # one seed: learners [L, ...], buffers [P, ...]
             ks = jax.random.split(k, 2 * L)
@@ -323,23 +347,23 @@ class Trainer:
             return learners, batch, jax.tree.map(jnp.mean, metrics)
 
         def actor_all(learners, batch):  # [S, L, ...]
-            learners, loss = jax.vmap(jax.vmap(agent.update_actor))(learners, batch)
-            return learners, jnp.mean(loss)
+            learners, m = jax.vmap(jax.vmap(lambda l, b: agent.update_actor(l, b, anchor_weight)))(learners, batch)
+            return learners, jax.tree.map(jnp.mean, m)
 
         def one_update(learners, k):  # k: [S]
             learners, batch, metrics = jax.vmap(critic_seed)(learners, runner.buffers, k)
             due = agent.actor_due(learners.step.reshape(-1)[0])
-            learners, a_loss = jax.lax.cond(due, actor_all, lambda l, _: (l, jnp.zeros(())), learners, batch)
-            return learners, {**metrics, "actor_loss": a_loss, "actor_steps": due.astype(jnp.float32)}
+            learners, a_metrics = jax.lax.cond(due, actor_all, lambda l, _: (l, self._actor_idle()), learners, batch)
+            return learners, {**metrics, **a_metrics, "actor_steps": due.astype(jnp.float32)}
 
         def one_group(learners, k):  # k: [delay, S]; the actor steps on the group's last batch
             metrics = []
             for j in range(delay):
                 learners, batch, m = jax.vmap(critic_seed)(learners, runner.buffers, k[j])
                 metrics.append(m)
-            learners, a_loss = actor_all(learners, batch)
+            learners, a_metrics = actor_all(learners, batch)
             return learners, {**jax.tree.map(lambda *xs: jnp.mean(jnp.stack(xs)), *metrics),
-                              "actor_loss": a_loss, "actor_steps": jnp.ones(())}
+                              **a_metrics, "actor_steps": jnp.ones(())}
 
         k_upd = jax.vmap(lambda k: jax.random.split(_device_key(k), U))(keys)  # [S, U]
         k_upd = jnp.swapaxes(k_upd, 0, 1)  # [U, S]
@@ -348,9 +372,9 @@ class Trainer:
             learners, metrics = jax.lax.scan(one_group, runner.learners, groups)
         else:
             learners, metrics = jax.lax.scan(one_update, runner.learners, k_upd)
-        # actor_loss: the sum over the updates that stepped the actor; actor_steps: how many did
+        # actor_loss (and anchor_gap): the sum over the updates that stepped the actor; actor_steps: how many did
         # (the chunk divides, so that its figure is the mean over its actor steps).
-        metrics = {k: jnp.sum(v) if k in ("actor_loss", "actor_steps") else jnp.mean(v)
+        metrics = {k: jnp.sum(v) if k in ("actor_loss", "anchor_gap", "actor_steps") else jnp.mean(v)
                    for k, v in metrics.items()}
         return learners, jax.tree.map(lambda m: jax.lax.pmean(m, AXIS), metrics)
 
@@ -385,7 +409,7 @@ class Trainer:
             runner = runner.replace(learners=self.agent.with_learning_rates(
                 runner.learners, jnp.where(held, 0.0, actor_lr * frac), critic_lr * frac))
         started = runner.iteration + 1 >= _iterations_for(cfg.learning_starts, cfg.num_envs)
-        zero = {"critic_loss": jnp.zeros(()), "actor_loss": jnp.zeros(()), "actor_steps": jnp.zeros(()),
+        zero = {"critic_loss": jnp.zeros(()), **self._actor_idle(), "actor_steps": jnp.zeros(()),
                 "q": jnp.zeros(())}
         if cfg.updates_per_iter:
             learners, upd = jax.lax.cond(started, lambda r: self._update_learners(r, keys[:, 2]),
@@ -453,7 +477,8 @@ class Trainer:
         runner, metrics = jax.lax.fori_loop(0, n_iters, body, (runner, zeros))
         per_seed = {"episode_return/seed": metrics.pop("return_sum/seed") / jnp.maximum(metrics["episodes/seed"], 1.0),
                     "episodes/seed": metrics.pop("episodes/seed")}
-        actor = {"actor_loss": metrics.pop("actor_loss") / jnp.maximum(metrics.pop("actor_steps"), 1.0)}
+        actor_steps = jnp.maximum(metrics.pop("actor_steps"), 1.0)
+        actor = {k: metrics.pop(k) / actor_steps for k in ("actor_loss", "anchor_gap") if k in metrics}
         sums = {k: metrics.pop(k) for k in ("episodes", "goals", "nonfinite")}
         means = jax.tree.map(lambda v: v / jnp.maximum(n_iters, 1), metrics)
         return runner, means | per_seed | actor | sums
