@@ -275,6 +275,44 @@ def test_soft_update_arithmetic():
         np.testing.assert_allclose(np.asarray(t), 0.25 * np.asarray(c), rtol=1e-5, atol=1e-7)
 
 
+def test_the_anchor_term_pulls_the_actor_towards_the_anchor_by_the_critic_s_magnitude():
+    """TD3State.anchor: the actor's loss adds weight * mean|Q_1| * mean((pi - pi_anchor)^2). With a
+    critic that ignores the action (constant Q_1), only that term moves the actor: at Q_1 = 0 or
+    weight 0 not at all; at Q_1 = 3 towards the anchor, the gap falling to a quarter. The actor
+    at its own anchor steps as it does without one; anchor_gap is the mean square."""
+    agent = TD3(NetworkConfig(), TD3Config(policy_delay=1, actor_lr=1e-3))
+    state = agent.init(jax.random.PRNGKey(0))
+    anchor = _constant(state.actor, [0.3, -0.7])  # acts (tanh 0.3, tanh -0.7) everywhere
+    batch = _transitions(jax.random.PRNGKey(1), 64)
+    update = jax.jit(agent.update_actor)
+    leaves = lambda t: [np.asarray(x) for x in jax.tree.leaves(t)]  # noqa: E731
+    gap0 = float(jnp.mean((agent.act(state.actor, batch.obs) - agent.act(anchor, batch.obs)) ** 2))
+    assert gap0 > 0.1
+
+    def run(q, weight, steps):
+        s = state.replace(critic=_constant(state.critic, [q, q]), anchor=anchor)
+        gaps = []
+        for _ in range(steps):
+            s, m = update(s, batch, weight)
+            gaps.append(float(m["anchor_gap"]))
+        return s, gaps
+
+    for q, weight in ((0.0, 1.0), (3.0, 0.0)):
+        s, gaps = run(q, weight, 1)
+        assert gaps[0] == pytest.approx(gap0, rel=1e-5)
+        assert all(np.array_equal(a, b) for a, b in zip(leaves(s.actor), leaves(state.actor)))
+    s, gaps = run(3.0, 1.0, 20)
+    assert all(b < a for a, b in zip(gaps[:6], gaps[1:6])) and max(gaps[6:]) < 0.25 * gap0  # Adam overshoots
+    jax.tree.map(np.testing.assert_array_equal, s.anchor, anchor)  # frozen
+    # at its anchor the term and its gradient vanish: the plain step, the plain loss
+    plain, m_plain = update(state, batch)
+    at_anchor, m = update(state.replace(anchor=state.actor), batch, 1.0)
+    assert set(m_plain) == {"actor_loss"} and float(m["anchor_gap"]) == 0.0
+    assert float(m["actor_loss"]) == pytest.approx(float(m_plain["actor_loss"]))
+    for a, b in zip(leaves(plain.actor), leaves(at_anchor.actor)):
+        np.testing.assert_allclose(a, b, rtol=1e-6, atol=1e-7)
+
+
 def test_critic_loss_falls_when_fitting_one_batch():
     agent = TD3(NetworkConfig(), TD3Config(critic_lr=1e-3))
     state = agent.init(jax.random.PRNGKey(0))

@@ -121,6 +121,10 @@ def _tensorboard_scalars(logdir: str) -> dict[str, list[tuple[int, float]]]:
     (["stage=1v1", "opponent=shipped:1v0@1"], "opponent='shipped:1v0@1': the index after @ must be an agent index below 1"),
     (["init_actor=opponent"], "init_actor='opponent' is not allowed: a policy spec in stage=1v0, which has no opponent"),
     (["actor_hold=-1"], "actor_hold=-1 is not allowed: a non-negative integer"),
+    (["actor_anchor=0.4"], "actor_anchor=0.4 is not allowed: 0 without init_actor (the anchor is the actor the run starts from)"),
+    (["init_actor=x", "actor_anchor=-1"], "actor_anchor=-1.0 is not allowed: a non-negative number"),
+    (["init_actor=x", "actor_anchor=nan"], "actor_anchor='nan' is not allowed: a finite number"),
+    (["actor_anchor_steps=-5"], "actor_anchor_steps=-5 is not allowed: a non-negative integer"),
     (["stage=1v1", "opponent=shipped:1v0", "init_actor=/no/such/run"], "init_actor='/no/such/run' does not exist"),
     (["stage=1v1", "opponent=shipped:1v0", "init_actor=opponent", "features=v1"],
      "init_actor='shipped:1v0' is not allowed: its agents were trained with features='authors', this run's learners "
@@ -586,12 +590,41 @@ def test_init_actor_starts_every_seed_s_learners_and_actor_hold_keeps_them_while
     assert any(not np.allclose(a, b) for a, b in zip(leaves(r2.learners.actor), leaves(r3.learners.actor)))
 
 
+def test_actor_anchor_keeps_the_started_actor_as_every_learner_s_frozen_anchor():
+    """actor_anchor with init_actor: every learner's anchor is the actor it started from, unchanged
+    by the updates; the chunk reports anchor_gap, the mean square between the two actors' actions
+    on the actor steps' batches (0 before the actor moves, above 0 after); the weight decays linearly
+    to 0 at actor_anchor_steps. Without actor_anchor the learners carry no anchor."""
+    from mjx_soccer.agents.networks import NetworkConfig, init_params
+    from mjx_soccer.agents.policy import Team
+    from mjx_soccer.training.loop import Trainer
+
+    args = ["stage=1v1", "preset=smoke", "random_steps=0", "learning_starts=0", "updates_per_iter=1",
+            "policy_delay=1", "init_actor=x"]
+    cfg = parse_overrides(args + ["actor_anchor=0.4", "actor_anchor_steps=32"])
+    trainer = Trainer(cfg)
+    solo = NetworkConfig(head_sizes=cfg.head_sizes, trunk_sizes=cfg.trunk_sizes)
+    agent = jax.tree.map(lambda x: x[None], init_params(solo, jax.random.PRNGKey(7))[0])
+    r0 = trainer.init(jax.random.PRNGKey(2), start=Team(agent, solo, ["a"], cfg.features))
+    jax.tree.map(np.testing.assert_array_equal, r0.learners.anchor, r0.learners.actor)
+    opponents = jax.tree.map(lambda x: x[:1], agent)
+    r1, m1 = trainer.step(r0, opponents)
+    r2, m2 = trainer.step(r1, opponents)
+    assert float(m1["anchor_gap"]) == 0.0 < float(m2["anchor_gap"])  # the first actor step starts at the anchor
+    jax.tree.map(np.testing.assert_array_equal, r2.learners.anchor, r0.learners.actor)
+    weights = [float(trainer.anchor_weight(jax.numpy.int32(i))) for i in (0, 2, 4, 9)]  # 8 matches: 4 iterations
+    assert weights == pytest.approx([0.4, 0.2, 0.0, 0.0])
+    plain = Trainer(parse_overrides(args))
+    assert plain.init(jax.random.PRNGKey(2)).learners.anchor is None
+    assert "anchor_gap" not in plain.step(plain.init(jax.random.PRNGKey(2)), opponents)[1]
+
+
 @pytest.mark.slow
 def test_a_1v1_run_starts_from_a_1v0_agent_with_init_actor(smoke_run, tmp_path):
     """train stage=1v1 init_actor=FILE (the smoke 1v0 agent), the actor held for the whole run: its
     final policy is that agent carried over (transfer_actor, the opponent head the seed's own fresh
     one), although the critics learnt. Only a fresh run reads the file: the finished run, run
-    again without it, resumes from its checkpoint."""
+    again without it, resumes from its checkpoint (with actor_anchor, its anchor too)."""
     import shutil
 
     from mjx_soccer.agents.policy import net_from_meta
@@ -602,7 +635,7 @@ def test_a_1v1_run_starts_from_a_1v0_agent_with_init_actor(smoke_run, tmp_path):
     shutil.copy(os.path.join(smoke_run[0], "final_policy.msgpack"), agent)
     run_dir = str(tmp_path / "run")
     args = ["stage=1v1", "preset=smoke", f"opponent={smoke_run[0]}/final_policy.msgpack", f"init_actor={agent}",
-            "actor_hold=800", f"run_dir={run_dir}"]
+            "actor_hold=800", "actor_anchor=0.4", f"run_dir={run_dir}"]
     assert train.main(args) == 0
     final, _ = checkpoint.load_params(os.path.join(run_dir, "final_policy.msgpack"))
     cfg = parse_overrides(args)
