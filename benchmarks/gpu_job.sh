@@ -85,7 +85,8 @@
 #               6M steps, no selection. About 6 minutes (H200). Run 2026-12-24 (H200): the start lost by 1M.
 #   warmhold2v2 warm2v2 with actor_hold=2000000; warmlr2v2: with actor_lr=1e-4 (held 500k). About 6 minutes each.
 #   anchor2v2   warm2v2 with actor_anchor=0.4 (ANCHOR; the actors kept near the start); anchordecay2v2: the
-#               anchor decaying to 0 at 4M (ANCHOR_STEPS). About 6 minutes each.
+#               anchor decaying to 0 at 4M (ANCHOR_STEPS). About 5 minutes each (H200). Run 2026-12-24
+#               (H200): the anchor keeps the start (49.8 % at 6M); decayed, it is lost (30.8 %).
 #   warm1v1     issue 4: 1v1 against shipped:1v0, the learner starting as that agent (init_actor=opponent,
 #               actor_hold=500000; WARM), hct1v1's seed 0 alone, 6M steps, no selection. About 6 minutes (H200).
 #               Run 2026-12-24 (H200): under the run from scratch throughout.
@@ -576,6 +577,8 @@ ablate 2v2 shipped:1v1 "init_actor=opponent ${WARM:-actor_hold=500000}" "$SHAPE2
 warmhold2v2() {  # warm2v2 with the actors held four times as long (actor_hold=2000000): whether the
 # critics, whose loss still rose at 500k, need longer before the actors follow them. Predicted: the
 # start (about 45 % against shipped:1v1) holds to 2M, then keeps more of it than warm2v2 did
+# (Ran 2026-12-24, H200: 48.4 % at 1M, 8.3 % at 2.05M, 30.2 % at 6M: the start lost as soon as
+# the actors learn.)
 WARM="actor_hold=2000000" warm2v2
 }
 warmlr2v2() {  # warm2v2 with the actor learning a third as fast after its hold (actor_lr=1e-4): whether
@@ -585,10 +588,13 @@ WARM="actor_hold=500000 actor_lr=1e-4" warm2v2
 anchor2v2() {  # warm2v2 with the anchor term (actor_anchor=0.4: TD3+BC's alpha 2.5) keeping the actors
 # near the start after the hold: whether the team keeps the start's 45 % and builds on it.
 # Predicted: about 45 % from 1M, rising slowly (the anchor limits how far the actors move)
-WARM="actor_hold=500000 actor_anchor=${ANCHOR:-0.4} ${ANCHOR_STEPS:+actor_anchor_steps=$ANCHOR_STEPS}" warm2v2
+# (Ran 2026-12-24, H200: 38.2 / 43.9 / 47.7 / 47.0 / 46.8 / 49.8 % at 1-6M, 38,287 env steps/s.)
+# (ANCHOR_MORE: further settings, e.g. "seed=1"; STEPS_2V2=20000000: 20M steps, about 9 minutes)
+WARM="actor_hold=500000 actor_anchor=${ANCHOR:-0.4} ${ANCHOR_STEPS:+actor_anchor_steps=$ANCHOR_STEPS} ${ANCHOR_MORE:-}" warm2v2
 }
 anchordecay2v2() {  # anchor2v2 with the anchor decaying to 0 at 4M env steps (actor_anchor_steps):
 # the start kept early, the actors free by the end. Predicted: anchor2v2's early figures, then above them
+# (Ran 2026-12-24, H200: 32.4 / 38.6 / 34.6 / 12.3 / 24.1 / 30.8 %: lost once the weight is small.)
 ANCHOR_STEPS=${ANCHOR_STEPS:-4000000} anchor2v2
 }
 warm1v1() {  # issue 4's 1v1 target: the learner starts as the frozen 1v0 agent (init_actor=opponent:
