@@ -217,6 +217,8 @@ class TrainConfig:
             bad("actor_anchor", "a non-negative number")
         if self.actor_anchor and not self.init_actor:
             bad("actor_anchor", "0 without init_actor (the anchor is the actor the run starts from)")
+        if self.actor_anchor_steps and not self.actor_anchor:
+            bad("actor_anchor_steps", "0 without actor_anchor (the weight it decays)")
         if self.init_actor == "opponent" and not self.teams[1]:
             bad("init_actor", f"a policy spec in stage={self.stage}, which has no opponent to start from")
         require_seed(self)

@@ -313,6 +313,24 @@ def test_the_anchor_term_pulls_the_actor_towards_the_anchor_by_the_critic_s_magn
         np.testing.assert_allclose(a, b, rtol=1e-6, atol=1e-7)
 
 
+def test_two_devices_step_the_anchored_actor_as_one_device_steps_the_whole_batch():
+    """Data-parallel updates (axis_name) average the anchor term's mean|Q_1| over the devices as
+    they average the gradients, so two halves of a batch (one with larger |Q|) step the actor as
+    one device stepping the whole batch."""
+    net, cfg = NetworkConfig(), TD3Config(policy_delay=1, actor_lr=1e-3)
+    one, two = TD3(net, cfg), TD3(net, cfg, axis_name="d")
+    state = one.init(jax.random.PRNGKey(0))
+    state = state.replace(anchor=_constant(state.actor, [0.3, -0.7]))
+    batch = _transitions(jax.random.PRNGKey(1), 64)
+    batch = batch._replace(obs=batch.obs * jnp.where(jnp.arange(64) < 32, 1.0, 20.0)[:, None])  # uneven |Q|
+    halves = jax.tree.map(lambda x: x.reshape((2, 32) + x.shape[1:]), batch)
+    whole, _ = jax.jit(one.update_actor)(state, batch, 1.0)
+    split, _ = jax.jit(jax.vmap(lambda b: two.update_actor(state, b, 1.0), axis_name="d"))(halves)
+    for a, b in zip(jax.tree.leaves(whole.actor), jax.tree.leaves(split.actor)):
+        np.testing.assert_allclose(np.asarray(b)[0], np.asarray(a), rtol=1e-5, atol=1e-5)  # 1 % of a step
+        np.testing.assert_array_equal(np.asarray(b)[0], np.asarray(b)[1])
+
+
 def test_critic_loss_falls_when_fitting_one_batch():
     agent = TD3(NetworkConfig(), TD3Config(critic_lr=1e-3))
     state = agent.init(jax.random.PRNGKey(0))

@@ -125,6 +125,7 @@ def _tensorboard_scalars(logdir: str) -> dict[str, list[tuple[int, float]]]:
     (["init_actor=x", "actor_anchor=-1"], "actor_anchor=-1.0 is not allowed: a non-negative number"),
     (["init_actor=x", "actor_anchor=nan"], "actor_anchor='nan' is not allowed: a finite number"),
     (["actor_anchor_steps=-5"], "actor_anchor_steps=-5 is not allowed: a non-negative integer"),
+    (["actor_anchor_steps=5"], "actor_anchor_steps=5 is not allowed: 0 without actor_anchor (the weight it decays)"),
     (["stage=1v1", "opponent=shipped:1v0", "init_actor=/no/such/run"], "init_actor='/no/such/run' does not exist"),
     (["stage=1v1", "opponent=shipped:1v0", "init_actor=opponent", "features=v1"],
      "init_actor='shipped:1v0' is not allowed: its agents were trained with features='authors', this run's learners "
@@ -594,7 +595,9 @@ def test_actor_anchor_keeps_the_started_actor_as_every_learner_s_frozen_anchor()
     """actor_anchor with init_actor: every learner's anchor is the actor it started from, unchanged
     by the updates; the chunk reports anchor_gap, the mean square between the two actors' actions
     on the actor steps' batches (0 before the actor moves, above 0 after); the weight decays linearly
-    to 0 at actor_anchor_steps. Without actor_anchor the learners carry no anchor."""
+    to 0 at actor_anchor_steps, and the loop's updates step with it: on an anchor moved off the
+    actor, past actor_anchor_steps they step as an unanchored run's, before it otherwise. Without
+    actor_anchor the learners carry no anchor."""
     from mjx_soccer.agents.networks import NetworkConfig, init_params
     from mjx_soccer.agents.policy import Team
     from mjx_soccer.training.loop import Trainer
@@ -616,7 +619,16 @@ def test_actor_anchor_keeps_the_started_actor_as_every_learner_s_frozen_anchor()
     assert weights == pytest.approx([0.4, 0.2, 0.0, 0.0])
     plain = Trainer(parse_overrides(args))
     assert plain.init(jax.random.PRNGKey(2)).learners.anchor is None
-    assert "anchor_gap" not in plain.step(plain.init(jax.random.PRNGKey(2)), opponents)[1]
+    r = _fill_buffers(r0, jax.random.PRNGKey(3)).replace(iteration=jax.numpy.int32(4))  # weight 0
+    r = r.replace(learners=r.learners.replace(anchor=jax.tree.map(lambda x: x + 0.05, r.learners.actor)))
+    updates = jax.jit(trainer.updates)
+    late, m_late = updates(r)
+    early, _ = updates(r.replace(iteration=jax.numpy.int32(0)))  # weight 0.4
+    unanchored, m_plain = jax.jit(plain.updates)(r.replace(learners=r.learners.replace(anchor=None)))
+    for a, b in zip(jax.tree.leaves(late.actor), jax.tree.leaves(unanchored.actor)):
+        np.testing.assert_allclose(np.asarray(a), np.asarray(b), rtol=1e-5, atol=1e-7)
+    assert any(not np.allclose(a, b) for a, b in zip(jax.tree.leaves(late.actor), jax.tree.leaves(early.actor)))
+    assert float(m_late["anchor_gap"]) > 0 and "anchor_gap" not in m_plain
 
 
 @pytest.mark.slow
@@ -646,6 +658,12 @@ def test_a_1v1_run_starts_from_a_1v0_agent_with_init_actor(smoke_run, tmp_path):
     jax.tree.map(lambda a, b: np.testing.assert_allclose(np.asarray(a)[0, 0], np.asarray(b), atol=1e-7), final, want)
     rows = [json.loads(line) for line in open(os.path.join(run_dir, "metrics.jsonl"))]
     assert rows[-1]["critic_loss"] > 0 and rows[-1]["env_steps"] == 800
+    fresh_runner = trainer.init(jax.random.PRNGKey(cfg.seed))  # its anchor: the fresh actor
+    _, restored = checkpoint.restore(checkpoint.manager(os.path.join(run_dir, "checkpoints"), 2), fresh_runner)
+    jax.tree.map(lambda a, b: np.testing.assert_allclose(np.asarray(a)[0, 0], np.asarray(b), atol=1e-7),
+                 restored.learners.anchor, want)
+    assert any(not np.allclose(np.asarray(a), np.asarray(b)) for a, b in
+               zip(jax.tree.leaves(restored.learners.anchor), jax.tree.leaves(fresh_runner.learners.anchor)))
     os.remove(agent)
     assert train.main(args) == 0
 
@@ -704,16 +722,20 @@ def _fill_buffers(runner, key, slots: int = 100, **fields):
 
 
 @pytest.mark.slow  # the default suite's time (about 10 min): its own programs
-def test_grouped_updates_compute_what_the_cond_on_the_step_count_does():
+@pytest.mark.parametrize("anchor", [[], ["init_actor=x", "actor_anchor=0.4"]], ids=["plain", "anchored"])
+def test_grouped_updates_compute_what_the_cond_on_the_step_count_does(anchor):
     """When policy_delay divides updates_per_iter the loop's updates run as groups of critic
     steps and one actor step, without a lax.cond; the learners come out as the cond path's (1v1,
-    so the batches mix both buffers under ES, two seeds, 3-step targets)."""
+    so the batches mix both buffers under ES, two seeds, 3-step targets; also with an anchor
+    moved off the actors, and its anchor_gap)."""
     from mjx_soccer.training.loop import Trainer
 
     cfg = parse_overrides(["stage=1v1", "preset=smoke", "num_seeds=2", "updates_per_iter=4", "policy_delay=2",
-                           "n_step=3"])
+                           "n_step=3"] + anchor)
     trainer = Trainer(cfg)
     r = _fill_buffers(trainer.init(jax.random.PRNGKey(2)), jax.random.PRNGKey(3))
+    if anchor:
+        r = r.replace(learners=r.learners.replace(anchor=jax.tree.map(lambda x: x + 0.05, r.learners.actor)))
 
     def fn(grouped):
         return lambda rr: trainer.updates(rr, grouped)
@@ -726,7 +748,7 @@ def test_grouped_updates_compute_what_the_cond_on_the_step_count_does():
         np.testing.assert_allclose(np.asarray(a), np.asarray(b), rtol=1e-5, atol=1e-6)
     moved = [not np.allclose(a, b) for a, b in zip(jax.tree.leaves(grouped.actor), jax.tree.leaves(r.learners.actor))]
     assert all(moved)
-    for k in ("critic_loss", "actor_loss", "q"):
+    for k in ("critic_loss", "actor_loss", "q") + (("anchor_gap",) if anchor else ()):
         assert float(m_g[k]) == pytest.approx(float(m_c[k]), rel=1e-5) and float(m_g[k]) != 0.0
 
 

@@ -185,7 +185,7 @@ class TD3:
             if not anchored:
                 return q_loss, {"actor_loss": q_loss}
             gap = jnp.mean((a.astype(jnp.float32) - a0) ** 2)
-            scale = jax.lax.stop_gradient(jnp.mean(jnp.abs(q)))
+            scale = jax.lax.stop_gradient(self._average(jnp.mean(jnp.abs(q))))  # the whole batch's, over devices
             return q_loss + anchor_weight * scale * gap, {"actor_loss": q_loss, "anchor_gap": gap}
 
         (_, metrics), g = jax.value_and_grad(actor_loss, has_aux=True)(state.actor)
@@ -197,13 +197,14 @@ class TD3:
                              target_actor=optax.incremental_update(actor, state.target_actor, tau),
                              target_critic=optax.incremental_update(state.critic, state.target_critic, tau)), metrics
 
-    def update(self, state: TD3State, batch: Transition, key: jax.Array) -> tuple[TD3State, dict]:
-        """One critic update; every policy_delay-th call also the actor and the targets.
+    def update(self, state: TD3State, batch: Transition, key: jax.Array, anchor_weight=0.0) -> tuple[TD3State, dict]:
+        """One critic update; every policy_delay-th call also the actor and the targets
+        (update_actor, with anchor_weight where the state has an anchor).
 
         Under vmap the step count is batched and lax.cond runs both branches; the training loop
         therefore calls update_critic and update_actor itself, with one unbatched actor_due."""
         state, metrics = self.update_critic(state, batch, key)
         idle = {"actor_loss": jnp.zeros(())} | ({"anchor_gap": jnp.zeros(())} if state.anchor is not None else {})
-        state, a_metrics = jax.lax.cond(self.actor_due(state.step), lambda s: self.update_actor(s, batch),
+        state, a_metrics = jax.lax.cond(self.actor_due(state.step), lambda s: self.update_actor(s, batch, anchor_weight),
                                         lambda s: (s, idle), state)
         return state, {**metrics, **a_metrics}
