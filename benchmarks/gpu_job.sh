@@ -87,6 +87,7 @@
 #   anchor2v2   warm2v2 with actor_anchor=0.4 (ANCHOR; the actors kept near the start); anchordecay2v2: the
 #               anchor decaying to 0 at 4M (ANCHOR_STEPS). About 5 minutes each (H200). Run 2026-12-24
 #               (H200): the anchor keeps the start (49.8 % at 6M); decayed, it is lost (30.8 %).
+#   shipanchor2v2 anchor2v2 with two seeds for 12M steps (STEPS_2V2), then its selection. About 12 minutes (H200, estimated).
 #   warm1v1     issue 4: 1v1 against shipped:1v0, the learner starting as that agent (init_actor=opponent,
 #               actor_hold=500000; WARM), hct1v1's seed 0 alone, 6M steps, no selection. About 6 minutes (H200).
 #               Run 2026-12-24 (H200): under the run from scratch throughout.
@@ -597,6 +598,17 @@ anchordecay2v2() {  # anchor2v2 with the anchor decaying to 0 at 4M env steps (a
 # (Ran 2026-12-24, H200: 32.4 / 38.6 / 34.6 / 12.3 / 24.1 / 30.8 %: lost once the weight is small.)
 ANCHOR_STEPS=${ANCHOR_STEPS:-4000000} anchor2v2
 }
+shipanchor2v2() {  # issue 4's 2v2 target: anchor2v2's run with two seeds for STEPS_2V2 (12M by default),
+# then its selection (the paper's, as target2v2's), so that the anchored team ships as a selection.
+# shipped:2v2 since 2026-12-24 is anchor2v2's final team (49.8 % at 6M, one seed). Predicted:
+# both seeds near 50 % by 6M, a little higher by 12M; about 12 minutes with the selection (H200;
+# an estimate from two-seed 1v1 runs, not measured)
+step "2v2 anchored (init_actor=opponent actor_anchor=${ANCHOR:-0.4}), 2 seeds, ${STEPS_2V2:-12000000} steps, then its selection"
+python3 -m mjx_soccer.train stage=2v2 opponent=shipped:1v1 init_actor=opponent actor_hold=500000 \
+  actor_anchor=${ANCHOR:-0.4} num_seeds=2 $SHAPE2V2 total_steps=${STEPS_2V2:-12000000} run_dir=/tmp/cur/anchor2v2 \
+  2>&1 | quiet >> "$J/curriculum.log"
+[ "${SELECT:-1}" = 1 ] && select_run anchor2v2
+}
 warm1v1() {  # issue 4's 1v1 target: the learner starts as the frozen 1v0 agent (init_actor=opponent:
 # an opponent head with zero trunk rows), its actor held for the first 500k env steps. hct1v1's
 # seed 0 alone is the baseline (60.7 / 70.8 / 72.4 / 76.3 / 79.3 / 78.7 % at 1-6M, 2026-12-24,
@@ -937,6 +949,7 @@ case "$PLAN" in
   warmlr2v2) warmlr2v2 ;;
   anchor2v2) anchor2v2 ;;
   anchordecay2v2) anchordecay2v2 ;;
+  shipanchor2v2) shipanchor2v2 ;;
   bf16train) bf16train ;;
   v1pair) v1pair ;;
   authors1v1) authors1v1 ;;
