@@ -19,6 +19,7 @@ from mjx_soccer.agents.networks import Actor, Critic, NetworkConfig, TwinCritic,
 
 
 COMPUTE_DTYPES = ("float32", "bfloat16")
+ACTOR_METRICS = ("actor_loss", "anchor_gap")  # update_actor's metrics (anchor_gap only with an anchor)
 
 
 @dataclasses.dataclass(frozen=True, kw_only=True)
@@ -197,6 +198,11 @@ class TD3:
                              target_actor=optax.incremental_update(actor, state.target_actor, tau),
                              target_critic=optax.incremental_update(state.critic, state.target_critic, tau)), metrics
 
+    @staticmethod
+    def idle_actor_metrics(anchored: bool) -> dict:
+        """update_actor's metrics as zeros, for an update that does not step the actor."""
+        return {k: jnp.zeros(()) for k in (ACTOR_METRICS if anchored else ACTOR_METRICS[:1])}
+
     def update(self, state: TD3State, batch: Transition, key: jax.Array, anchor_weight=0.0) -> tuple[TD3State, dict]:
         """One critic update; every policy_delay-th call also the actor and the targets
         (update_actor, with anchor_weight where the state has an anchor).
@@ -204,7 +210,7 @@ class TD3:
         Under vmap the step count is batched and lax.cond runs both branches; the training loop
         therefore calls update_critic and update_actor itself, with one unbatched actor_due."""
         state, metrics = self.update_critic(state, batch, key)
-        idle = {"actor_loss": jnp.zeros(())} | ({"anchor_gap": jnp.zeros(())} if state.anchor is not None else {})
+        idle = self.idle_actor_metrics(state.anchor is not None)
         state, a_metrics = jax.lax.cond(self.actor_due(state.step), lambda s: self.update_actor(s, batch, anchor_weight),
                                         lambda s: (s, idle), state)
         return state, {**metrics, **a_metrics}

@@ -31,7 +31,7 @@ from jax.sharding import PartitionSpec as P
 from mjx_soccer.agents import replay
 from mjx_soccer.agents.networks import NetworkConfig, init_params
 from mjx_soccer.agents.policy import team_actions
-from mjx_soccer.agents.td3 import TD3, TD3State, Transition
+from mjx_soccer.agents.td3 import ACTOR_METRICS, TD3, TD3State, Transition
 from mjx_soccer.agents.transfer import transfer_actor
 from mjx_soccer.config import TrainConfig
 from mjx_soccer.env import EnvState, SoccerEnv, vmap_matches
@@ -311,10 +311,6 @@ class Trainer:
         frac = iteration.astype(jnp.float32) / _iterations_for(cfg.actor_anchor_steps, cfg.num_envs)
         return cfg.actor_anchor * jnp.maximum(1.0 - frac, 0.0)
 
-    def _actor_idle(self) -> dict:
-        """update_actor's metrics of an update that does not step the actor."""
-        return {"actor_loss": jnp.zeros(())} | ({"anchor_gap": jnp.zeros(())} if self.anchored else {})
-
     def _update_learners(self, runner: Runner, keys, grouped: bool | None = None, anchor_weight=None):
         """updates_per_iter TD3 updates for every seed and learner (ES batches where switched on).
 
@@ -353,7 +349,8 @@ class Trainer:
         def one_update(learners, k):  # k: [S]
             learners, batch, metrics = jax.vmap(critic_seed)(learners, runner.buffers, k)
             due = agent.actor_due(learners.step.reshape(-1)[0])
-            learners, a_metrics = jax.lax.cond(due, actor_all, lambda l, _: (l, self._actor_idle()), learners, batch)
+            idle = agent.idle_actor_metrics(self.anchored)
+            learners, a_metrics = jax.lax.cond(due, actor_all, lambda l, _: (l, idle), learners, batch)
             return learners, {**metrics, **a_metrics, "actor_steps": due.astype(jnp.float32)}
 
         def one_group(learners, k):  # k: [delay, S]; the actor steps on the group's last batch
@@ -374,7 +371,7 @@ class Trainer:
             learners, metrics = jax.lax.scan(one_update, runner.learners, k_upd)
         # actor_loss (and anchor_gap): the sum over the updates that stepped the actor; actor_steps: how many did
         # (the chunk divides, so that its figure is the mean over its actor steps).
-        metrics = {k: jnp.sum(v) if k in ("actor_loss", "anchor_gap", "actor_steps") else jnp.mean(v)
+        metrics = {k: jnp.sum(v) if k in ACTOR_METRICS + ("actor_steps",) else jnp.mean(v)
                    for k, v in metrics.items()}
         return learners, jax.tree.map(lambda m: jax.lax.pmean(m, AXIS), metrics)
 
@@ -409,8 +406,8 @@ class Trainer:
             runner = runner.replace(learners=self.agent.with_learning_rates(
                 runner.learners, jnp.where(held, 0.0, actor_lr * frac), critic_lr * frac))
         started = runner.iteration + 1 >= _iterations_for(cfg.learning_starts, cfg.num_envs)
-        zero = {"critic_loss": jnp.zeros(()), **self._actor_idle(), "actor_steps": jnp.zeros(()),
-                "q": jnp.zeros(())}
+        zero = {"critic_loss": jnp.zeros(()), **self.agent.idle_actor_metrics(self.anchored),
+                "actor_steps": jnp.zeros(()), "q": jnp.zeros(())}
         if cfg.updates_per_iter:
             learners, upd = jax.lax.cond(started, lambda r: self._update_learners(r, keys[:, 2]),
                                          lambda r: (r.learners, zero), runner)
@@ -478,7 +475,7 @@ class Trainer:
         per_seed = {"episode_return/seed": metrics.pop("return_sum/seed") / jnp.maximum(metrics["episodes/seed"], 1.0),
                     "episodes/seed": metrics.pop("episodes/seed")}
         actor_steps = jnp.maximum(metrics.pop("actor_steps"), 1.0)
-        actor = {k: metrics.pop(k) / actor_steps for k in ("actor_loss", "anchor_gap") if k in metrics}
+        actor = {k: metrics.pop(k) / actor_steps for k in ACTOR_METRICS if k in metrics}
         sums = {k: metrics.pop(k) for k in ("episodes", "goals", "nonfinite")}
         means = jax.tree.map(lambda v: v / jnp.maximum(n_iters, 1), metrics)
         return runner, means | per_seed | actor | sums
