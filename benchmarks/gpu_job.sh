@@ -87,6 +87,7 @@
 #   anchor2v2   warm2v2 with actor_anchor=0.4 (ANCHOR; the actors kept near the start); anchordecay2v2: the
 #               anchor decaying to 0 at 4M (ANCHOR_STEPS). About 5 minutes each (H200). Run 2026-12-24
 #               (H200): the anchor keeps the start (49.8 % at 6M); decayed, it is lost (30.8 %).
+#   anchorlo2v2, anchorhi2v2  anchor2v2 at actor_anchor=0.2 and 1.0. About 5.5 minutes each (H200).
 #   shipanchor2v2 anchor2v2 with two seeds for 12M steps (STEPS_2V2), then its selection. About 12 minutes (H200, estimated).
 #   warm1v1     issue 4: 1v1 against shipped:1v0, the learner starting as that agent (init_actor=opponent,
 #               actor_hold=500000; WARM), hct1v1's seed 0 alone, 6M steps, no selection. About 6 minutes (H200).
@@ -598,6 +599,15 @@ anchordecay2v2() {  # anchor2v2 with the anchor decaying to 0 at 4M env steps (a
 # (Ran 2026-12-24, H200: 32.4 / 38.6 / 34.6 / 12.3 / 24.1 / 30.8 %: lost once the weight is small.)
 ANCHOR_STEPS=${ANCHOR_STEPS:-4000000} anchor2v2
 }
+anchorlo2v2() {  # anchor2v2 at half its weight (actor_anchor=0.2): more room to move from the start,
+# where anchordecay2v2 lost it once the weight fell below 0.1. Predicted: a lower start than 0.4's
+# 38 % at 1M, and above its 49.8 % by 6M if the freedom is used, else the decay's collapse
+ANCHOR=0.2 anchor2v2
+}
+anchorhi2v2() {  # anchor2v2 at 2.5 times its weight (actor_anchor=1.0). Predicted: nearer the start's 48 %
+# from 1M, rising less than 0.4's run by 6M (the anchor holds the actors closer)
+ANCHOR=1.0 anchor2v2
+}
 shipanchor2v2() {  # issue 4's 2v2 target: anchor2v2's run with two seeds for STEPS_2V2 (12M by default),
 # then its selection (the paper's, as target2v2's), so that the anchored team ships as a selection.
 # shipped:2v2 since 2026-12-24 is anchor2v2's final team (49.8 % at 6M, one seed). Predicted:
@@ -950,6 +960,8 @@ case "$PLAN" in
   anchor2v2) anchor2v2 ;;
   anchordecay2v2) anchordecay2v2 ;;
   shipanchor2v2) shipanchor2v2 ;;
+  anchorlo2v2) anchorlo2v2 ;;
+  anchorhi2v2) anchorhi2v2 ;;
   bf16train) bf16train ;;
   v1pair) v1pair ;;
   authors1v1) authors1v1 ;;
