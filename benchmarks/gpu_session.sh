@@ -15,6 +15,9 @@
 # the device image has the NVIDIA driver's libEGL_nvidia but no loader.
 # .whl/ (carry it) holds ../shared/device/fetch-wheels.sh's wheels plus tensorboardX, which the
 # device image lacks: python3 -m pip download --no-deps -d .whl tensorboardX==2.6.5
+# Then `python3 benchmarks/slim_mujoco_wheel.py .whl/mujoco-*.whl` (once): the tracked tree (30 MiB
+# on 2026-12-24) and the carried wheels must stay under 64 MiB a call, and the mujoco wheel's
+# mujoco/experimental/ (its studio viewer, 15 of 25 MiB) is never imported here.
 set -uo pipefail
 [ -d /tmp/site/mujoco ] || python3 -m pip install -q --no-index --no-deps --no-compile --no-cache-dir --target /tmp/site .whl/*.whl || exit 1
 export PYTHONPATH=/tmp/site:$PWD PYTHONUNBUFFERED=1

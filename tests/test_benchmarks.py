@@ -14,7 +14,7 @@ import pytest
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, ROOT)
 
-from benchmarks import env_profile, env_sps, kickoff_races, parity_table, payoff_sps, train_profile, train_sps  # noqa: E402
+from benchmarks import env_profile, env_sps, kickoff_races, parity_table, payoff_sps, slim_mujoco_wheel, train_profile, train_sps  # noqa: E402
 from mjx_soccer.env import EnvConfig  # noqa: E402
 
 
@@ -316,3 +316,34 @@ def test_payoff_sps_plays_a_pool_on_its_own_observation(tmp_path, capsys):
     assert payoff_sps.main(["--pool", str(tmp_path), "--agents", "2"]) == 2
     err = capsys.readouterr().err
     assert "mixes agents trained with features ['authors', 'v1']: one at a time" in err and err.count("\n") == 1
+
+
+def test_slim_mujoco_wheel_leaves_out_the_studio_and_keeps_the_original(tmp_path, capsys):
+    import zipfile
+    wheel = tmp_path / "whl" / "mujoco-3.17.0-cp312-cp312-manylinux_2_28_x86_64.whl"
+    wheel.parent.mkdir()
+    kept = {"mujoco/__init__.py": b"x = 1\n", "mujoco/mjx/io.py": b"y = 2\n"}
+    dropped = {"mujoco/experimental/studio/web.wasm": b"\0" * 4096}
+    record = "".join(f"{n},sha256=,1\n" for n in [*kept, *dropped]) + "mujoco-3.17.0.dist-info/RECORD,,\n"
+    with zipfile.ZipFile(wheel, "w") as z:
+        for name, data in {**kept, **dropped}.items():
+            z.writestr(name, data)
+        z.writestr("mujoco-3.17.0.dist-info/RECORD", record)
+    keep = tmp_path / "full"
+    slim_mujoco_wheel.main([str(wheel), "--keep", str(keep)])
+    with zipfile.ZipFile(wheel) as z:
+        names = set(z.namelist())
+        assert names == {*kept, "mujoco-3.17.0.dist-info/RECORD"}
+        assert all(z.read(n) == data for n, data in kept.items())
+        assert "experimental" not in z.read("mujoco-3.17.0.dist-info/RECORD").decode()
+    with zipfile.ZipFile(keep / wheel.name) as z:
+        assert set(z.namelist()) == {*kept, *dropped, "mujoco-3.17.0.dist-info/RECORD"}
+    slim_mujoco_wheel.main([str(wheel), "--keep", str(keep)])  # a second call changes nothing
+    assert "already slim" in capsys.readouterr().out
+    with pytest.raises(SystemExit) as e:
+        slim_mujoco_wheel.main([str(tmp_path / "full" / "other.zip")])
+    assert e.value.code == 2 and "expected a mujoco-*.whl file" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as e:
+        slim_mujoco_wheel.main([str(tmp_path / "mujoco-0-py3-none-any.whl")])
+    assert e.value.code == 2 and "no such file" in capsys.readouterr().err
+    assert sorted(p.name for p in wheel.parent.iterdir()) == [wheel.name]
