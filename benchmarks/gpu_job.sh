@@ -88,6 +88,8 @@
 #               anchor decaying to 0 at 4M (ANCHOR_STEPS). About 5 minutes each (H200). Run 2026-12-24
 #               (H200): the anchor keeps the start (49.8 % at 6M); decayed, it is lost (30.8 %).
 #   anchorlo2v2, anchorhi2v2  anchor2v2 at actor_anchor=0.2 and 1.0. About 5.5 minutes each (H200).
+#               Ran 2026-12-24 (H100): 0.2 ended at 42.7 % (6M); 1.0 did not run (the device time ran out).
+#   anchorone2v2  anchor2v2 with actor_anchor_learners=1: the teammate free. About 5.5 minutes (H200).
 #   shipanchor2v2 anchor2v2 with two seeds for 12M steps (STEPS_2V2), then its selection. About 12 minutes (H200, estimated).
 #   warm1v1     issue 4: 1v1 against shipped:1v0, the learner starting as that agent (init_actor=opponent,
 #               actor_hold=500000; WARM), hct1v1's seed 0 alone, 6M steps, no selection. About 6 minutes (H200).
@@ -602,17 +604,28 @@ ANCHOR_STEPS=${ANCHOR_STEPS:-4000000} anchor2v2
 anchorlo2v2() {  # anchor2v2 at half its weight (actor_anchor=0.2): more room to move from the start,
 # where anchordecay2v2 lost it once the weight fell below 0.1. Predicted: a lower start than 0.4's
 # 38 % at 1M, and above its 49.8 % by 6M if the freedom is used, else the decay's collapse
+# (Ran 2026-12-24, H100: 25.8 / 39.9 / 43.6 / 41.1 / 41.0 / 42.7 % at 1-6M, 33,189 env steps/s.)
 ANCHOR=0.2 anchor2v2
 }
 anchorhi2v2() {  # anchor2v2 at 2.5 times its weight (actor_anchor=1.0). Predicted: nearer the start's 48 %
 # from 1M, rising less than 0.4's run by 6M (the anchor holds the actors closer)
 ANCHOR=1.0 anchor2v2
 }
+anchorone2v2() {  # anchor2v2 with the anchor on the first learner only (actor_anchor_learners=1): one
+# player keeps the 1v1 agent's game, its teammate learns freely beside it. The anchored runs stay
+# at the start's level (47.5 / 50.0 % at 12M, 2026-12-24, H100): two copies of the opponent's
+# chaser. Predicted: a dip while the free player relearns (from scratch: 7.2 % at 1M), then above
+# 50 % if it finds a second role beside a teammate that already scores; about 5.5 minutes (H200)
+ANCHOR_MORE="actor_anchor_learners=1 ${ANCHOR_MORE:-}" anchor2v2
+}
 shipanchor2v2() {  # issue 4's 2v2 target: anchor2v2's run with two seeds for STEPS_2V2 (12M by default),
 # then its selection (the paper's, as target2v2's), so that the anchored team ships as a selection.
 # shipped:2v2 since 2026-12-24 is anchor2v2's final team (49.8 % at 6M, one seed). Predicted:
 # both seeds near 50 % by 6M, a little higher by 12M; about 12 minutes with the selection (H200;
 # an estimate from two-seed 1v1 runs, not measured)
+# (Ran 2026-12-24, H100: 47.5 and 50.0 % at 12M, level from 3M; 35,862 env steps/s over both seeds,
+# 916 s to the end of training, the selection 321 s; its pick, seed0@10842112, 48.6 % in 62,000
+# fresh matches, tied the shipped team on the CPU.)
 step "2v2 anchored (init_actor=opponent actor_anchor=${ANCHOR:-0.4}), 2 seeds, ${STEPS_2V2:-12000000} steps, then its selection"
 python3 -m mjx_soccer.train stage=2v2 opponent=shipped:1v1 init_actor=opponent actor_hold=500000 \
   actor_anchor=${ANCHOR:-0.4} num_seeds=2 $SHAPE2V2 total_steps=${STEPS_2V2:-12000000} run_dir=/tmp/cur/anchor2v2 \
@@ -962,6 +975,7 @@ case "$PLAN" in
   shipanchor2v2) shipanchor2v2 ;;
   anchorlo2v2) anchorlo2v2 ;;
   anchorhi2v2) anchorhi2v2 ;;
+  anchorone2v2) anchorone2v2 ;;
   bf16train) bf16train ;;
   v1pair) v1pair ;;
   authors1v1) authors1v1 ;;

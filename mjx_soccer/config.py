@@ -179,6 +179,10 @@ class TrainConfig:
     between the two actors' actions on the batch; TD3+BC's alpha = 2.5 is 0.4 here); 0: none."""
     actor_anchor_steps: int = 0
     """Env steps (per seed) over which actor_anchor decays linearly to 0 (0: it stays)."""
+    actor_anchor_learners: int = 0
+    """With actor_anchor: how many of the learners it holds, the first ones (0: every learner).
+    The others learn from the same start without it: in 2v2, 1 keeps one player near the started
+    agent while its teammate is free to find another role."""
     devices: int = 0
     """Devices the matches and buffers are sharded over (0: all visible); num_envs, batch_size,
     buffer_size and eval_episodes must be multiples of it."""
@@ -212,13 +216,17 @@ class TrainConfig:
                                 "iters_per_chunk", "eval_episodes", "eval_every", "checkpoint_every",
                                 "snapshot_every", "keep_checkpoints", "n_step", "ls_iterations"))
         require_positive(self, ("updates_per_iter", "random_steps", "learning_starts", "devices", "actor_hold",
-                                "actor_anchor_steps"), minimum=0)
+                                "actor_anchor_steps", "actor_anchor_learners"), minimum=0)
         if not (math.isfinite(self.actor_anchor) and self.actor_anchor >= 0):
             bad("actor_anchor", "a non-negative number")
         if self.actor_anchor and not self.init_actor:
             bad("actor_anchor", "0 without init_actor (the anchor is the actor the run starts from)")
         if self.actor_anchor_steps and not self.actor_anchor:
             bad("actor_anchor_steps", "0 without actor_anchor (the weight it decays)")
+        if self.actor_anchor_learners and not self.actor_anchor:
+            bad("actor_anchor_learners", "0 without actor_anchor (the anchor it applies)")
+        if self.stage in STAGES and self.actor_anchor_learners > self.teams[0]:
+            bad("actor_anchor_learners", f"at most {self.teams[0]}, the learners of stage={self.stage}")
         if self.init_actor == "opponent" and not self.teams[1]:
             bad("init_actor", f"a policy spec in stage={self.stage}, which has no opponent to start from")
         require_seed(self)

@@ -126,6 +126,10 @@ def _tensorboard_scalars(logdir: str) -> dict[str, list[tuple[int, float]]]:
     (["init_actor=x", "actor_anchor=nan"], "actor_anchor='nan' is not allowed: a finite number"),
     (["actor_anchor_steps=-5"], "actor_anchor_steps=-5 is not allowed: a non-negative integer"),
     (["actor_anchor_steps=5"], "actor_anchor_steps=5 is not allowed: 0 without actor_anchor (the weight it decays)"),
+    (["actor_anchor_learners=-1"], "actor_anchor_learners=-1 is not allowed: a non-negative integer"),
+    (["actor_anchor_learners=1"], "actor_anchor_learners=1 is not allowed: 0 without actor_anchor (the anchor it applies)"),
+    (["stage=1v1", "opponent=shipped:1v0", "init_actor=opponent", "actor_anchor=0.4", "actor_anchor_learners=2"],
+     "actor_anchor_learners=2 is not allowed: at most 1, the learners of stage=1v1"),
     (["stage=1v1", "opponent=shipped:1v0", "init_actor=/no/such/run"], "init_actor='/no/such/run' does not exist"),
     (["stage=1v1", "opponent=shipped:1v0", "init_actor=opponent", "features=v1"],
      "init_actor='shipped:1v0' is not allowed: its agents were trained with features='authors', this run's learners "
@@ -629,6 +633,30 @@ def test_actor_anchor_keeps_the_started_actor_as_every_learner_s_frozen_anchor()
         np.testing.assert_allclose(np.asarray(a), np.asarray(b), rtol=1e-5, atol=1e-7)
     assert any(not np.allclose(a, b) for a, b in zip(jax.tree.leaves(late.actor), jax.tree.leaves(early.actor)))
     assert float(m_late["anchor_gap"]) > 0 and "anchor_gap" not in m_plain
+
+
+def test_actor_anchor_learners_holds_the_first_learners_and_frees_the_others():
+    """actor_anchor_learners=1 in 2v2: on anchors moved off the actors, the first learner steps as
+    the learners of a run with the anchor on both do, its teammate as a run without the anchor."""
+    from mjx_soccer.training.loop import Trainer
+
+    args = ["stage=2v2", "opponent=shipped:1v1", "preset=smoke", "random_steps=0", "learning_starts=0",
+            "updates_per_iter=1", "policy_delay=1", "init_actor=x"]
+    one = Trainer(parse_overrides(args + ["actor_anchor=0.4", "actor_anchor_learners=1"]))
+    both = Trainer(parse_overrides(args + ["actor_anchor=0.4"]))
+    plain = Trainer(parse_overrides(args))
+    assert one.anchor_mask.tolist() == [1.0, 0.0] and both.anchor_mask.tolist() == [1.0, 1.0]
+    r = _fill_buffers(one.init(jax.random.PRNGKey(2)), jax.random.PRNGKey(3))
+    r = r.replace(learners=r.learners.replace(anchor=jax.tree.map(lambda x: x + 0.05, r.learners.actor)))
+    held, m = jax.jit(one.updates)(r)
+    anchored, _ = jax.jit(both.updates)(r)
+    free, _ = jax.jit(plain.updates)(r.replace(learners=r.learners.replace(anchor=None)))
+    assert float(m["anchor_gap"]) > 0
+    learner = lambda state, i: [np.asarray(x[:, i]) for x in jax.tree.leaves(state.actor)]  # noqa: E731 (seeds, learners, ...)
+    for want, (got_i, other, i) in [(anchored, (held, free, 0)), (free, (held, anchored, 1))]:
+        for a, b, c in zip(learner(got_i, i), learner(want, i), learner(other, i)):
+            np.testing.assert_allclose(a, b, rtol=1e-5, atol=1e-7)
+        assert any(not np.allclose(a, c) for a, c in zip(learner(got_i, i), learner(other, i)))
 
 
 @pytest.mark.slow

@@ -302,9 +302,16 @@ class Trainer:
         """Whether the learners carry an anchor actor (TrainConfig.actor_anchor; TD3State.anchor)."""
         return self.cfg.actor_anchor > 0
 
+    @property
+    def anchor_mask(self) -> jax.Array:
+        """f32[num_learners]: 1 for the learners the anchor holds (the first actor_anchor_learners;
+        all where 0), 0 for the others, which step as unanchored learners do."""
+        k = self.cfg.actor_anchor_learners or self.num_learners
+        return (jnp.arange(self.num_learners) < k).astype(jnp.float32)
+
     def anchor_weight(self, iteration):
         """The anchor term's weight in an iteration: actor_anchor, decaying linearly to 0 at
-        actor_anchor_steps env steps (0: constant)."""
+        actor_anchor_steps env steps (0: constant); anchor_mask says which learners it holds."""
         cfg = self.cfg
         if not cfg.actor_anchor_steps:
             return jnp.float32(cfg.actor_anchor)
@@ -322,7 +329,8 @@ class Trainer:
         a GPU a cond copies its predicate to the host and waits, once per update). Otherwise
         (grouped=False, or a delay that does not divide) a lax.cond on the step count decides,
         which TD3.update under vmap could not do without computing the actor step every time.
-        anchor_weight: the anchor term's (None: anchor_weight at the runner's iteration).
+        anchor_weight: the anchor term's (None: anchor_weight at the runner's iteration), for the
+        learners of anchor_mask.
         """
         cfg, L, agent = self.cfg, self.num_learners, self.agent
         sources = self.es_sources()
@@ -332,6 +340,7 @@ class Trainer:
             grouped = U % delay == 0
         if anchor_weight is None:
             anchor_weight = self.anchor_weight(runner.iteration)
+        weights = anchor_weight * self.anchor_mask  # [L]
 
         def critic_seed(learners, buffers, k):  # one seed: learners [L, ...], buffers [P, ...]
             ks = jax.random.split(k, 2 * L)
@@ -343,7 +352,7 @@ class Trainer:
             return learners, batch, jax.tree.map(jnp.mean, metrics)
 
         def actor_all(learners, batch):  # [S, L, ...]
-            learners, m = jax.vmap(jax.vmap(lambda l, b: agent.update_actor(l, b, anchor_weight)))(learners, batch)
+            learners, m = jax.vmap(jax.vmap(agent.update_actor), in_axes=(0, 0, None))(learners, batch, weights)
             return learners, jax.tree.map(jnp.mean, m)
 
         def one_update(learners, k):  # k: [S]
