@@ -88,7 +88,7 @@
 #               anchor decaying to 0 at 4M (ANCHOR_STEPS). About 5 minutes each (H200). Run 2026-12-24
 #               (H200): the anchor keeps the start (49.8 % at 6M); decayed, it is lost (30.8 %).
 #   anchorlo2v2, anchorhi2v2  anchor2v2 at actor_anchor=0.2 and 1.0. About 5.5 minutes each (H200).
-#               Ran 2026-12-24 (H100): 0.2 ended at 42.7 % (6M); 1.0 did not run (the device time ran out).
+#               Ran 2026-12-24 (H100): 0.2 ended at 42.7 % (6M); 1.0 started and was cut before its first evaluation (the device time ran out).
 #   anchorone2v2  anchor2v2 with actor_anchor_learners=1: the teammate free. About 5.5 minutes (H200).
 #   shipanchor2v2 anchor2v2 with two seeds for 12M steps (STEPS_2V2), then its selection. About 12 minutes (H200, estimated).
 #   warm1v1     issue 4: 1v1 against shipped:1v0, the learner starting as that agent (init_actor=opponent,

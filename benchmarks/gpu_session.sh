@@ -15,9 +15,11 @@
 # the device image has the NVIDIA driver's libEGL_nvidia but no loader.
 # .whl/ (carry it) holds ../shared/device/fetch-wheels.sh's wheels plus tensorboardX, which the
 # device image lacks: python3 -m pip download --no-deps -d .whl tensorboardX==2.6.5
-# Then `python3 benchmarks/slim_mujoco_wheel.py .whl/mujoco-*.whl` (once): the tracked tree (30 MiB
+# Then `python3 benchmarks/slim_mujoco_wheel.py .whl/mujoco-*.whl` (once): the tracked tree (33 MiB
 # on 2026-12-24) and the carried wheels must stay under 64 MiB a call, and the mujoco wheel's
-# mujoco/experimental/ (its studio viewer, 15 of 25 MiB) is never imported here.
+# mujoco/experimental/ (its studio viewer, 15 of 25 MiB) is never imported here. With the slim
+# .whl (21.5 MiB) and .gl (0.9 MiB) about 8.5 MiB is left: keep large files (policies) that no
+# command reads out of benchmarks/results/.
 set -uo pipefail
 [ -d /tmp/site/mujoco ] || python3 -m pip install -q --no-index --no-deps --no-compile --no-cache-dir --target /tmp/site .whl/*.whl || exit 1
 export PYTHONPATH=/tmp/site:$PWD PYTHONUNBUFFERED=1

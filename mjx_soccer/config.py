@@ -182,7 +182,7 @@ class TrainConfig:
     actor_anchor_learners: int = 0
     """With actor_anchor: how many of the learners it holds, the first ones (0: every learner).
     The others learn from the same start without it: in 2v2, 1 keeps one player near the started
-    agent while its teammate is free to find another role."""
+    agent while its teammate is free to find another role. anchor_gap is the anchored learners'."""
     devices: int = 0
     """Devices the matches and buffers are sharded over (0: all visible); num_envs, batch_size,
     buffer_size and eval_episodes must be multiples of it."""

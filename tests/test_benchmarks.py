@@ -335,7 +335,8 @@ def test_slim_mujoco_wheel_leaves_out_the_studio_and_keeps_the_original(tmp_path
         names = set(z.namelist())
         assert names == {*kept, "mujoco-3.17.0.dist-info/RECORD"}
         assert all(z.read(n) == data for n, data in kept.items())
-        assert "experimental" not in z.read("mujoco-3.17.0.dist-info/RECORD").decode()
+        assert z.read("mujoco-3.17.0.dist-info/RECORD").decode().splitlines() == [
+            *(f"{n},sha256=,1" for n in kept), "mujoco-3.17.0.dist-info/RECORD,,"]
     with zipfile.ZipFile(keep / wheel.name) as z:
         assert set(z.namelist()) == {*kept, *dropped, "mujoco-3.17.0.dist-info/RECORD"}
     slim_mujoco_wheel.main([str(wheel), "--keep", str(keep)])  # a second call changes nothing
@@ -346,4 +347,11 @@ def test_slim_mujoco_wheel_leaves_out_the_studio_and_keeps_the_original(tmp_path
     with pytest.raises(SystemExit) as e:
         slim_mujoco_wheel.main([str(tmp_path / "mujoco-0-py3-none-any.whl")])
     assert e.value.code == 2 and "no such file" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as e:  # the original would be overwritten by its slim copy
+        slim_mujoco_wheel.main([str(keep / wheel.name), "--keep", str(keep)])
+    assert e.value.code == 2 and "--keep must be another folder" in capsys.readouterr().err
+    (tmp_path / "mujoco-1-py3-none-any.whl").write_text("not a zip")
+    with pytest.raises(SystemExit) as e:
+        slim_mujoco_wheel.main([str(tmp_path / "mujoco-1-py3-none-any.whl"), "--keep", str(keep)])
+    assert e.value.code == 2 and "not a wheel (zip)" in capsys.readouterr().err
     assert sorted(p.name for p in wheel.parent.iterdir()) == [wheel.name]

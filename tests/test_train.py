@@ -637,7 +637,8 @@ def test_actor_anchor_keeps_the_started_actor_as_every_learner_s_frozen_anchor()
 
 def test_actor_anchor_learners_holds_the_first_learners_and_frees_the_others():
     """actor_anchor_learners=1 in 2v2: on anchors moved off the actors, the first learner steps as
-    the learners of a run with the anchor on both do, its teammate as a run without the anchor."""
+    the learners of a run with the anchor on both do, its teammate as a run without the anchor,
+    with or without the lax.cond on the step count; anchor_gap is the held learner's alone."""
     from mjx_soccer.training.loop import Trainer
 
     args = ["stage=2v2", "opponent=shipped:1v1", "preset=smoke", "random_steps=0", "learning_starts=0",
@@ -657,6 +658,13 @@ def test_actor_anchor_learners_holds_the_first_learners_and_frees_the_others():
         for a, b, c in zip(learner(got_i, i), learner(want, i), learner(other, i)):
             np.testing.assert_allclose(a, b, rtol=1e-5, atol=1e-7)
         assert any(not np.allclose(a, c) for a, c in zip(learner(got_i, i), learner(other, i)))
+    by_cond, _ = jax.jit(lambda r: one.updates(r, False))(r)
+    for a, b in zip(jax.tree.leaves(by_cond.actor), jax.tree.leaves(held.actor)):
+        np.testing.assert_allclose(np.asarray(a), np.asarray(b), rtol=1e-5, atol=1e-7)
+    # the teammate at its anchor: the all-anchored run's gap is half the held learner's
+    at_anchor = jax.tree.map(lambda a, x: a.at[:, 1].set(x[:, 1]), r.learners.anchor, r.learners.actor)
+    _, m_both = jax.jit(both.updates)(r.replace(learners=r.learners.replace(anchor=at_anchor)))
+    assert float(m["anchor_gap"]) == pytest.approx(2 * float(m_both["anchor_gap"]), rel=1e-5)
 
 
 @pytest.mark.slow

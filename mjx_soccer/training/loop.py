@@ -353,7 +353,9 @@ class Trainer:
 
         def actor_all(learners, batch):  # [S, L, ...]
             learners, m = jax.vmap(jax.vmap(agent.update_actor), in_axes=(0, 0, None))(learners, batch, weights)
-            return learners, jax.tree.map(jnp.mean, m)
+            held = self.anchor_mask  # anchor_gap: the held learners' (the free ones' grows as they learn)
+            return learners, {k: jnp.mean(v * held) / jnp.mean(held) if k == "anchor_gap" else jnp.mean(v)
+                              for k, v in m.items()}
 
         def one_update(learners, k):  # k: [S]
             learners, batch, metrics = jax.vmap(critic_seed)(learners, runner.buffers, k)
