@@ -225,7 +225,7 @@ class TrainConfig:
             bad("actor_anchor_steps", "0 without actor_anchor (the weight it decays)")
         if self.actor_anchor_learners and not self.actor_anchor:
             bad("actor_anchor_learners", "0 without actor_anchor (the anchor it applies)")
-        if self.stage in STAGES and self.actor_anchor_learners > self.teams[0]:
+        if self.actor_anchor_learners > self.teams[0]:  # stage is checked above
             bad("actor_anchor_learners", f"at most {self.teams[0]}, the learners of stage={self.stage}")
         if self.init_actor == "opponent" and not self.teams[1]:
             bad("init_actor", f"a policy spec in stage={self.stage}, which has no opponent to start from")

@@ -6,6 +6,7 @@ import json
 import os
 import re
 import sys
+import zipfile
 
 import jax
 import numpy as np
@@ -319,7 +320,6 @@ def test_payoff_sps_plays_a_pool_on_its_own_observation(tmp_path, capsys):
 
 
 def test_slim_mujoco_wheel_leaves_out_the_studio_and_keeps_the_original(tmp_path, capsys):
-    import zipfile
     wheel = tmp_path / "whl" / "mujoco-3.17.0-cp312-cp312-manylinux_2_28_x86_64.whl"
     wheel.parent.mkdir()
     kept = {"mujoco/__init__.py": b"x = 1\n", "mujoco/mjx/io.py": b"y = 2\n"}

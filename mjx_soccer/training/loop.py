@@ -340,7 +340,8 @@ class Trainer:
             grouped = U % delay == 0
         if anchor_weight is None:
             anchor_weight = self.anchor_weight(runner.iteration)
-        weights = anchor_weight * self.anchor_mask  # [L]
+        held = self.anchor_mask  # [L]
+        weights = anchor_weight * held
 
         def critic_seed(learners, buffers, k):  # one seed: learners [L, ...], buffers [P, ...]
             ks = jax.random.split(k, 2 * L)
@@ -353,7 +354,7 @@ class Trainer:
 
         def actor_all(learners, batch):  # [S, L, ...]
             learners, m = jax.vmap(jax.vmap(agent.update_actor), in_axes=(0, 0, None))(learners, batch, weights)
-            held = self.anchor_mask  # anchor_gap: the held learners' (the free ones' grows as they learn)
+            # anchor_gap: the held learners' (the free ones' grows as they learn)
             return learners, {k: jnp.mean(v * held) / jnp.mean(held) if k == "anchor_gap" else jnp.mean(v)
                               for k, v in m.items()}
 
