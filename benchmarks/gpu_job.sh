@@ -92,6 +92,11 @@
 #   anchorone2v2  anchor2v2 with actor_anchor_learners=1: the teammate free. About 6 minutes (H100).
 #               Ran 2026-12-25 (H100): 24.9 % at 1M, 43.2 % at 6M, still rising; warmlr2v2 39.9 %, rising.
 #   longone2v2, longlr2v2  anchorone2v2 and warmlr2v2 for 12M steps (STEPS_2V2). About 10.5 minutes each (H100).
+#               Ran 2026-12-25 (H200, side by side): level from 10M at 44.6 and 38.2 %, under the anchored 50 %.
+#   team2v2, teamone2v2, sparse2v2  issue 4's 2v2 target through the reward: from scratch with
+#               reward=team (each player paid its team's mean dense reward), anchorone2v2 with it, and
+#               from scratch with reward=sparse; 6M steps each. About 5.5 minutes each (H200).
+#   rewards2v2  the three, one after another. About 17 minutes (H200).
 #   evallatency issues 3 and 4: a run's evaluation (1,000 matches) with CUDA graphs over its loop, against
 #               without, in one process (train_profile --eval-option). About 6 minutes.
 #   compilepar  issue 4: the payoff call with XLA's LLVM compilation in parallel threads, against none,
@@ -100,6 +105,9 @@
 #               of the card's memory). Predicted: both done in about 14 minutes (H100) against 21 one
 #               after the other: each one's start, compilation (45-80 s) and evaluations (about 9 s each,
 #               launch-bound) overlap the other's training. Its env steps/s are not comparable with one run's.
+#               Ran 2026-12-25 (H200): 19.8 minutes for both, about 16 % over one after the other
+#               (estimated from lone runs' rates): the two processes take turns on the GPU (16.6k env
+#               steps/s each while both train, 33k together, under one run's 39.6k alone).
 #   shipanchor2v2 anchor2v2 with two seeds for 12M steps (STEPS_2V2), then its selection. About 12 minutes (H200, estimated).
 #   warm1v1     issue 4: 1v1 against shipped:1v0, the learner starting as that agent (init_actor=opponent,
 #               actor_hold=500000; WARM), hct1v1's seed 0 alone, 6M steps, no selection. About 6 minutes (H200).
@@ -624,6 +632,25 @@ anchorhi2v2() {  # anchor2v2 at 2.5 times its weight (actor_anchor=1.0). Predict
 # from 1M, rising less than 0.4's run by 6M (the anchor holds the actors closer)
 ANCHOR=1.0 anchor2v2
 }
+team2v2() {  # issue 4's 2v2 target through the reward: with the dense reward every player is paid for
+# its own run at the ball (-dd), so both learners chase it (teammate_spread_out 0.45-0.47 in the 12M
+# runs, 2026-12-25). reward=team pays each its team's mean (mjx_soccer/env/reward.py): a player may
+# hold back while its teammate goes. From scratch, against the dense run from scratch in the same
+# shape (2026-12-24, H200: 7.2 / 15.9 / 26.6 / 27.8 / 30.3 / 30.0 % at 1-6M). Predicted: slower at
+# 1M (each player's own -dd halved), more spread out, above 30.0 % by 6M if a second role is worth
+# more than a second chaser; the same env steps/s
+ablate 2v2 shipped:1v1 reward=team "$SHAPE2V2 total_steps=${STEPS_2V2:-6000000}"
+}
+teamone2v2() {  # anchorone2v2 (one learner anchored to the 1v1 agent, its teammate free: 43.2 % at 6M,
+# 2026-12-25, H100) with reward=team. Predicted: above 43.2 % at 6M if the free player takes a
+# second role when it is paid for its teammate's runs
+ANCHOR_MORE="reward=team ${ANCHOR_MORE:-}" anchorone2v2
+}
+sparse2v2() {  # the sparse reward in 2v2 from scratch (in 1v1 with ES it learnt as fast as the dense,
+# 2026-12-23; never run in 2v2): no shaping that makes both players chase. Predicted: near the dense
+# run's 30.0 % at 6M, and more spread out
+ablate 2v2 shipped:1v1 reward=sparse "$SHAPE2V2 total_steps=${STEPS_2V2:-6000000}"
+}
 # (Ran 2026-12-25, H100: 45.5 / 49.1 / 48.2 / 49.3 / 47.2 / 50.5 % at 1-6M, 33,026 env steps/s: the start
 # kept, nothing built on it, as at 0.4.)
 anchorone2v2() {  # anchor2v2 with the anchor on the first learner only (actor_anchor_learners=1): one
@@ -639,6 +666,8 @@ longone2v2() {  # anchorone2v2 for 12M steps: whether its climb (43.2 % at 6M, r
 # all-anchored runs' 47.5-50.0 % at 12M. Predicted: about 55 % at 12M if the climb slows by half
 STEPS_2V2=${STEPS_2V2:-12000000} RUN_SUFFIX=_long anchorone2v2  # its own folder: a run_dir resumes only as it was
 }
+# (Ran 2026-12-25, H200, beside longlr2v2: 41.4 % at 6M, 45.1 / 44.4 / 44.6 % at 10-12M, level; its final
+# team lost to shipped:2v2 on the CPU, 37.2 against 57.6 % of 500 matches, -0.204 +- 0.043 goals a match.)
 together() {  # the plans given, at the same time on the one GPU: one process each (a subshell), each
 # allowed MEM_SHARE (0.45) of the card's memory and its own compilation cache (JAX writes cache files
 # without a lock unless eviction is on); returns when all have ended
@@ -654,6 +683,7 @@ longlr2v2() {  # warmlr2v2 for 12M steps: whether its climb (39.9 % at 6M, 3-7 p
 # passes them. Predicted: about 55 % at 12M, the same reasoning
 STEPS_2V2=${STEPS_2V2:-12000000} RUN_SUFFIX=_long warmlr2v2
 }
+# (Ran 2026-12-25, H200, beside longone2v2: 34.0 % at 6M, 38.6 / 42.6 / 38.2 % at 10-12M, level.)
 shipanchor2v2() {  # issue 4's 2v2 target: anchor2v2's run with two seeds for STEPS_2V2 (12M by default),
 # then its selection (the paper's, as target2v2's), so that the anchored team ships as a selection.
 # shipped:2v2 since 2026-12-24 is anchor2v2's final team (49.8 % at 6M, one seed). Predicted:
@@ -928,6 +958,8 @@ step "train_profile 2v2 and 1v1: the evaluation with and without $CMDBUF"
 $P --stage 2v2 --num-envs 4096 --batch-size 8192 --updates 32 $o 2>&1 | quiet >> "$J/profile.log"
 $P --stage 1v1 --num-envs 4096 --batch-size 8192 --updates 64 $o 2>&1 | quiet >> "$J/profile.log"
 }
+# (Ran 2026-12-25, H200, 2v2 only (the budget ended): 8.81 s a call by default, 8.71 s with the graphs
+# (1.01x), compilation 58.2 and 54.7 s: launches do not bound it; 0.98 ms a physics step at 1,000 matches.)
 
 speed_profile() {  # issue 3: the profile shows the GPU idle 44 % of a chunk (launch-bound updates)
 P="python3 benchmarks/train_profile.py --json $J/speed.jsonl"
@@ -1039,6 +1071,10 @@ case "$PLAN" in
   longone2v2) longone2v2 ;;
   longlr2v2) longlr2v2 ;;
   longpair2v2) together longone2v2 longlr2v2 ;;
+  team2v2) team2v2 ;;
+  teamone2v2) teamone2v2 ;;
+  sparse2v2) sparse2v2 ;;
+  rewards2v2) team2v2; teamone2v2; sparse2v2 ;;
   bf16train) bf16train ;;
   v1pair) v1pair ;;
   authors1v1) authors1v1 ;;

@@ -364,6 +364,49 @@ def test_first_kickable_step_earns_beta_once(compiled):
     assert float(s3.reward[0]) < 1.0  # the kickable-before branch, not beta again
 
 
+def test_team_reward_is_each_teams_mean_of_the_dense_reward():
+    """reward='team' by hand (2v2: players 0, 1 home, 2, 3 away; no env compiled): the shaped
+    terms averaged within each team, the goal term unchanged, and the dense reward in 1v1."""
+    import dataclasses
+
+    from mjx_soccer.env import reward as reward_lib
+
+    env = make(2, 2, reward="team")
+    dense_cfg = dataclasses.replace(env.cfg, reward="dense")
+    still_ball = jnp.array([0.6, 0.4])
+    kw = dict(d=jnp.array([0.30, 0.50, 0.20, 0.40]), prev_d=jnp.array([0.35, 0.50, 0.25, 0.30]),
+              big_d=still_ball, prev_big_d=still_ball, kickable_before=jnp.zeros(4, bool))
+    dense = reward_lib.reward(dense_cfg, env.layout, scored=jnp.int32(0), **kw)
+    np.testing.assert_allclose(np.asarray(dense), [-0.05, -0.1, -0.05, -0.2], atol=1e-6)  # -dd - 0.1
+    team = reward_lib.reward(env.cfg, env.layout, scored=jnp.int32(0), **kw)
+    np.testing.assert_allclose(np.asarray(team), [-0.075, -0.075, -0.125, -0.125], atol=1e-6)
+    goal = reward_lib.reward(env.cfg, env.layout, scored=jnp.int32(-1), **kw)  # away scored
+    alpha = env.cfg.alpha
+    np.testing.assert_allclose(np.asarray(goal), [-alpha, -alpha, alpha, alpha])
+    one = make(1, 1, reward="team")
+    kw1 = {k: v[::2] if k in ("d", "prev_d", "kickable_before") else v for k, v in kw.items()}
+    np.testing.assert_array_equal(
+        np.asarray(reward_lib.reward(one.cfg, one.layout, scored=jnp.int32(0), **kw1)),
+        np.asarray(reward_lib.reward(dataclasses.replace(one.cfg, reward="dense"), one.layout,
+                                     scored=jnp.int32(0), **kw1)))
+
+
+@pytest.mark.slow
+def test_team_reward_in_a_2v2_step(compiled):
+    """The env pays reward='team': one step from the same placed state, each player's reward is its
+    team's mean of the dense env's rewards (each player moving at its own speed, so they differ)."""
+    from mjx_soccer.env.reward import team_mean
+
+    dense, team = compiled(2, 2), compiled(2, 2, reward="team")
+    walkers = ((-6.0, 0.0, 0.0), (-4.0, 5.0, 0.0), (6.0, 3.0, math.pi), (7.0, -4.0, math.pi))
+    setup = Setup(walkers, (0.0, 0.0, 0.35), walker_vel=((3.0, 0.0), (0.0, -1.0), (-2.0, 0.0), (0.0, 0.0)))
+    rd = np.asarray(dense.step(placed(dense, setup), still(dense)).reward)
+    rt = np.asarray(team.step(placed(team, setup), still(team)).reward)
+    assert np.ptp(rd[:2]) > 1e-3 and np.ptp(rd[2:]) > 1e-3
+    np.testing.assert_allclose(rt, team_mean(team.env.layout.team) @ rd, atol=1e-6)
+    np.testing.assert_allclose(rt, [rd[:2].mean()] * 2 + [rd[2:].mean()] * 2, atol=1e-6)
+
+
 def test_authors_features_measure_the_field_and_flag_kickable_a_step_late(compiled):
     """features='authors' (the default): distances over the field's diagonal (0.03 x 45.1 m =
     1.35 m kickable on this pitch, 1.8 m under v1), nothing kickable at kick-off, and the observed

@@ -16,7 +16,7 @@ PITCH_RANGES = {
     "authors": ((20.0, 15.0), (24.0, 18.0)),  # the authors' wrapper (dm_soccer2gym)
     "dm_control": ((32.0, 24.0), (48.0, 36.0)),  # dm_control soccer.load()
 }
-REWARDS = ("dense", "sparse")
+REWARDS = ("dense", "sparse", "team")
 CONES = ("pyramidal", "elliptic")
 SOLVERS = ("newton", "cg")
 FEATURES = ("v1", "authors")
@@ -47,7 +47,8 @@ class EnvConfig:
     keep_aspect_ratio: bool = True
     """Draw length and width with one uniform number (keeps the aspect ratio), as the authors do."""
     reward: str = "dense"
-    """'dense' (paper Eqs. 1-3) or 'sparse' (Eq. 4: +-1 on a goal)."""
+    """'dense' (paper Eqs. 1-3), 'sparse' (Eq. 4: +-1 on a goal) or 'team' (the dense reward, each
+    player given its team's mean: mjx_soccer.env.reward; the dense reward in 1v0 and 1v1)."""
     action_dim: int = 2
     """2: (roll, steer) with the kick fixed to zero as in the paper; 3: (roll, steer, kick)."""
     walker_contacts: bool = False

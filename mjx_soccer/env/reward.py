@@ -1,4 +1,5 @@
-"""Per-player rewards: the paper's dense reward (Eqs. 1-3) and sparse reward (Eq. 4).
+"""Per-player rewards: the paper's dense reward (Eqs. 1-3), its sparse reward (Eq. 4), and 'team':
+the dense reward shared within each team (every player gets its team's mean).
 
 Team l (0 home, 1 away) scores in goal 1 - l. With d the player-ball distance and D^l the
 ball's distance to the goal where team l scores, both divided by the pitch's diagonal (or the
@@ -8,12 +9,18 @@ field's: EnvConfig.features='authors'):
     first kickable     beta - 0.1                      (d <= lambda, never kickable before)
     kickable before    1.2 (dD^{1-l} - dD^l) - dd - 0.1
     otherwise          -dd - 0.1
+
+With 'team', each player's reward is the mean of these over its team's players (a cooperative
+MARL team reward: a player is no longer paid for its own run at the ball alone, so one may hold
+back while its teammate goes; the goal term is the team's already). With one player a team, as
+in 1v0 and 1v1, it is the dense reward.
 """
 
 from __future__ import annotations
 
 import jax
 import jax.numpy as jnp
+import numpy as np
 
 from mjx_soccer.env.arena import ArenaLayout
 from mjx_soccer.env.config import EnvConfig
@@ -53,4 +60,12 @@ def reward(cfg: EnvConfig, layout: ArenaLayout, *, scored: jax.Array, d: jax.Arr
     first_kickable = (~kickable_before) & (d <= cfg.kickable_distance)
     shaped = jnp.where(first_kickable, cfg.beta - 0.1,
                        jnp.where(kickable_before, ball_term - dd - 0.1, -dd - 0.1))
+    if cfg.reward == "team":
+        shaped = jnp.asarray(team_mean(layout.team)) @ shaped
     return jnp.where(scored != 0, cfg.alpha * goal, shaped)
+
+
+def team_mean(team: np.ndarray) -> np.ndarray:
+    """f32[A, A]: row i averages over player i's team (team: i32[A], 0 home, 1 away)."""
+    same = np.equal.outer(team, team).astype(np.float32)
+    return same / same.sum(axis=1, keepdims=True)
