@@ -632,9 +632,11 @@ anchorhi2v2() {  # anchor2v2 at 2.5 times its weight (actor_anchor=1.0). Predict
 # from 1M, rising less than 0.4's run by 6M (the anchor holds the actors closer)
 ANCHOR=1.0 anchor2v2
 }
+# (Ran 2026-12-25, H100: 45.5 / 49.1 / 48.2 / 49.3 / 47.2 / 50.5 % at 1-6M, 33,026 env steps/s: the start
+# kept, nothing built on it, as at 0.4.)
 team2v2() {  # issue 4's 2v2 target through the reward: with the dense reward every player is paid for
-# its own run at the ball (-dd), so both learners chase it (teammate_spread_out 0.45-0.47 in the 12M
-# runs, 2026-12-25). reward=team pays each its team's mean (mjx_soccer/env/reward.py): a player may
+# its own run at the ball (-dd), so both learners chase it (teammate_spread_out 0.47-0.52 in the 12M
+# runs, 2026-12-25; the 1v1 opponents' 0.45-0.46). reward=team pays each its team's mean (mjx_soccer/env/reward.py): a player may
 # hold back while its teammate goes. From scratch, against the dense run from scratch in the same
 # shape (2026-12-24, H200: 7.2 / 15.9 / 26.6 / 27.8 / 30.3 / 30.0 % at 1-6M). Predicted: slower at
 # 1M (each player's own -dd halved), more spread out, above 30.0 % by 6M if a second role is worth
@@ -651,8 +653,6 @@ sparse2v2() {  # the sparse reward in 2v2 from scratch (in 1v1 with ES it learnt
 # run's 30.0 % at 6M, and more spread out
 ablate 2v2 shipped:1v1 reward=sparse "$SHAPE2V2 total_steps=${STEPS_2V2:-6000000}"
 }
-# (Ran 2026-12-25, H100: 45.5 / 49.1 / 48.2 / 49.3 / 47.2 / 50.5 % at 1-6M, 33,026 env steps/s: the start
-# kept, nothing built on it, as at 0.4.)
 anchorone2v2() {  # anchor2v2 with the anchor on the first learner only (actor_anchor_learners=1): one
 # player keeps the 1v1 agent's game, its teammate learns freely beside it. The anchored runs stay
 # at the start's level (47.5 / 50.0 % at 12M, 2026-12-24, H100): two copies of the opponent's

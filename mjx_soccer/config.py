@@ -154,6 +154,8 @@ class TrainConfig:
     whose config.json lacks it and reads as v1: PREDATED). A frozen opponent trained with the
     other one acts on its own observation (EnvConfig.away_features, from its policy file)."""
     reward: str = "dense"
+    """EnvConfig's option: 'dense' (paper Eqs. 1-3), 'sparse' (Eq. 4) or 'team' (the dense reward,
+    each player paid its team's mean; the dense reward in 1v0 and 1v1)."""
     time_limit: float | None = None
     eval_control_timestep: float = 0.05
     """Control step of evaluations (the paper's HCT trains at 0.1 s and evaluates at 0.05 s)."""

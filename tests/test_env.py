@@ -366,20 +366,30 @@ def test_first_kickable_step_earns_beta_once(compiled):
 
 def test_team_reward_is_each_teams_mean_of_the_dense_reward():
     """reward='team' by hand (2v2: players 0, 1 home, 2, 3 away; no env compiled): the shaped
-    terms averaged within each team, the goal term unchanged, and the dense reward in 1v1."""
+    terms of every branch averaged within each team, the goal term unchanged, and the dense
+    reward in 1v1."""
     import dataclasses
 
     from mjx_soccer.env import reward as reward_lib
 
     env = make(2, 2, reward="team")
     dense_cfg = dataclasses.replace(env.cfg, reward="dense")
-    still_ball = jnp.array([0.6, 0.4])
-    kw = dict(d=jnp.array([0.30, 0.50, 0.20, 0.40]), prev_d=jnp.array([0.35, 0.50, 0.25, 0.30]),
-              big_d=still_ball, prev_big_d=still_ball, kickable_before=jnp.zeros(4, bool))
+    beta = env.cfg.beta
+    assert env.cfg.kickable_distance > 0.02
+    # Player 1 comes within reach (first kickable); player 2, kickable before, sees the ball move
+    # 0.02 nearer the goal where the away team scores (D: [0.60, 0.40] -> [0.62, 0.38]).
+    kw = dict(d=jnp.array([0.30, 0.02, 0.20, 0.40]), prev_d=jnp.array([0.35, 0.50, 0.25, 0.30]),
+              big_d=jnp.array([0.62, 0.38]), prev_big_d=jnp.array([0.60, 0.40]),
+              kickable_before=jnp.array([False, False, True, False]))
     dense = reward_lib.reward(dense_cfg, env.layout, scored=jnp.int32(0), **kw)
-    np.testing.assert_allclose(np.asarray(dense), [-0.05, -0.1, -0.05, -0.2], atol=1e-6)  # -dd - 0.1
+    by_hand = [0.05 - 0.1,                        # -dd - 0.1
+               beta - 0.1,                        # first kickable
+               1.2 * (0.02 + 0.02) + 0.05 - 0.1,  # 1.2 (dD^home - dD^away) - dd - 0.1
+               -0.1 - 0.1]
+    np.testing.assert_allclose(np.asarray(dense), by_hand, atol=1e-6)
     team = reward_lib.reward(env.cfg, env.layout, scored=jnp.int32(0), **kw)
-    np.testing.assert_allclose(np.asarray(team), [-0.075, -0.075, -0.125, -0.125], atol=1e-6)
+    home, away = (by_hand[0] + by_hand[1]) / 2, (by_hand[2] + by_hand[3]) / 2
+    np.testing.assert_allclose(np.asarray(team), [home, home, away, away], atol=1e-6)
     goal = reward_lib.reward(env.cfg, env.layout, scored=jnp.int32(-1), **kw)  # away scored
     alpha = env.cfg.alpha
     np.testing.assert_allclose(np.asarray(goal), [-alpha, -alpha, alpha, alpha])

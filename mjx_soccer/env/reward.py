@@ -60,8 +60,8 @@ def reward(cfg: EnvConfig, layout: ArenaLayout, *, scored: jax.Array, d: jax.Arr
     first_kickable = (~kickable_before) & (d <= cfg.kickable_distance)
     shaped = jnp.where(first_kickable, cfg.beta - 0.1,
                        jnp.where(kickable_before, ball_term - dd - 0.1, -dd - 0.1))
-    if cfg.reward == "team":
-        shaped = jnp.asarray(team_mean(layout.team)) @ shaped
+    if cfg.reward == "team":  # a weighted sum, not a matmul: exact f32 (no TF32 on a GPU)
+        shaped = jnp.sum(jnp.asarray(team_mean(layout.team)) * shaped, axis=-1)
     return jnp.where(scored != 0, cfg.alpha * goal, shaped)
 
 
