@@ -100,7 +100,7 @@
 #   evallatency issues 3 and 4: a run's evaluation (1,000 matches) with CUDA graphs over its loop, against
 #               without, in one process (train_profile --eval-option). About 6 minutes.
 #   compilepar  issue 4: the payoff call with XLA's LLVM compilation in parallel threads, against none,
-#               twice each on one machine. About 10 minutes.
+#               twice each on one machine, then with the fusion autotuner and Triton GEMMs off. About 12 minutes.
 #   longpair2v2 the two at the same time on the one GPU (`together`: two processes, each given MEM_SHARE
 #               of the card's memory). Predicted: both done in about 14 minutes (H100) against 21 one
 #               after the other: each one's start, compilation (45-80 s) and evaluations (about 9 s each,
@@ -834,10 +834,17 @@ compilepar() {  # issue 4's payoff target (<= 60 s with compilation): XLA's LLVM
 # threads (--xla_gpu_enable_llvm_module_compilation_parallelism=true: off in XLA's defaults, among NVIDIA
 # JAX-Toolbox's recommended flags), against none, alternating twice on one machine. XLA's compilation of
 # this call took 21.7 and 38.0 s on two H200s (2026-12-22, 2026-12-25), the warm call 46.4 and 47.2 s.
-# Predicted: XLA's share well under half with the host's 16 cores, the warm call within 2 %. About 10
-# minutes; if XLA refuses the flag (a jaxlib without it), its rows are missing from payoff_sps.log
-local pool f=--xla_gpu_enable_llvm_module_compilation_parallelism=true; pool=$(payoff_pool)
-payoff $pool 32768; payoff $pool 32768 $f; payoff $pool 32768; payoff $pool 32768 $f
+# Predicted: XLA's share well under half with the host's 16 cores, the warm call within 2 %. Then
+# XLA's fusion autotuner off (--xla_gpu_experimental_enable_fusion_autotuner=false: it times Triton
+# against the native emitter for fusions; reported to add minutes to some programs' compilation,
+# tue-bmd/zea#599) with Triton's GEMMs off (the dots fall back to cuBLAS, no Triton candidates to
+# time). Predicted: less compilation, the warm call within 2 % (the networks' dots are small). About
+# 12 minutes; a flag this jaxlib's XLA does not know aborts its process (its rows missing from
+# payoff_sps.log)
+local pool f=--xla_gpu_enable_llvm_module_compilation_parallelism=true
+local t="--xla_gpu_experimental_enable_fusion_autotuner=false --xla_gpu_enable_triton_gemm=false"
+pool=$(payoff_pool)
+payoff $pool 32768; payoff $pool 32768 $f; payoff $pool 32768; payoff $pool 32768 $f; payoff $pool 32768 "$t"
 }
 
 payoffslots() {  # issue 4's payoff target (16 agents, 1,000 matches per pairing, <= 60 s with compilation)
