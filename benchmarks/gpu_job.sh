@@ -97,6 +97,10 @@
 #               reward=team (each player paid its team's mean dense reward), anchorone2v2 with it, and
 #               from scratch with reward=sparse; 6M steps each. About 5.5 minutes each (H200).
 #   rewards2v2  the three, one after another. About 17 minutes (H200).
+#               Ran 2026-12-25 (H200): team 29.2 %, teamone 41.5 %, sparse 33.9 % (seed 1: 31.2 %) at 6M,
+#               against dense 30.0 and 43.2 %: no reward lever; teammate-spread-out unchanged (0.47-0.51).
+#   reuse2v2s   issue 4: the 2v2 run from scratch (SHAPE2V2, 6M) at the 1v1 runs' sample reuse of 128
+#               (updates_per_iter=64), then at the authors' 256 (updates_per_iter=128). About 15 minutes (H200).
 #   evallatency issues 3 and 4: a run's evaluation (1,000 matches) with CUDA graphs over its loop, against
 #               without, in one process (train_profile --eval-option). About 6 minutes.
 #   compilepar  issue 4: the payoff call with XLA's LLVM compilation in parallel threads, against none,
@@ -648,11 +652,24 @@ teamone2v2() {  # anchorone2v2 (one learner anchored to the 1v1 agent, its teamm
 # second role when it is paid for its teammate's runs
 ANCHOR_MORE="reward=team ${ANCHOR_MORE:-}" anchorone2v2
 }
+reuse2v2s() {  # issue 4's 2v2 target through the sample reuse. Every 2v2 run since 2026-12-22 trains at
+# reuse 64 (32 updates of 8,192 per 4,096 env steps), the 1v1 runs at 128 and the authors at about 256;
+# the rewards do not move the run from scratch (2026-12-25, H200: dense 30.0, team 29.2, sparse 33.9
+# and 31.2 % at 6M), so the learning per env step might. First 64 updates per iteration (reuse 128,
+# the same matches): predicted above 30.0 % from 2M, at about 0.75x the env steps/s (2v2's chunk
+# at 32 updates: 45,096 env steps/s on an H200, 2026-12-25). Then 128 (reuse 256, the authors' and
+# the TrainConfig default's): predicted above the first, at about 0.45x
+local S="num_envs=4096 batch_size=8192 $CADENCE total_steps=${STEPS_2V2:-6000000}"
+ablate 2v2 shipped:1v1 updates_per_iter=64 "$S"
+ablate 2v2 shipped:1v1 updates_per_iter=128 "$S"
+}
 sparse2v2() {  # the sparse reward in 2v2 from scratch (in 1v1 with ES it learnt as fast as the dense,
 # 2026-12-23; never run in 2v2): no shaping that makes both players chase. Predicted: near the dense
 # run's 30.0 % at 6M, and more spread out
 ablate 2v2 shipped:1v1 reward=sparse "$SHAPE2V2 total_steps=${STEPS_2V2:-6000000}"
 }
+# (Ran 2026-12-25, H200: 5.6 / 16.5 / 28.2 / 31.5 / 32.9 / 33.9 % at 1-6M, seed 1 (the same command with
+# seed=1) 31.2 %; 39,805 env steps/s. team2v2: 29.2 %, teamone2v2: 41.5 %.)
 anchorone2v2() {  # anchor2v2 with the anchor on the first learner only (actor_anchor_learners=1): one
 # player keeps the 1v1 agent's game, its teammate learns freely beside it. The anchored runs stay
 # at the start's level (47.5 / 50.0 % at 12M, 2026-12-24, H100): two copies of the opponent's
@@ -1082,6 +1099,7 @@ case "$PLAN" in
   teamone2v2) teamone2v2 ;;
   sparse2v2) sparse2v2 ;;
   rewards2v2) team2v2; teamone2v2; sparse2v2 ;;
+  reuse2v2s) reuse2v2s ;;
   bf16train) bf16train ;;
   v1pair) v1pair ;;
   authors1v1) authors1v1 ;;
