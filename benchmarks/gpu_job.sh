@@ -101,6 +101,8 @@
 #               against dense 30.0 and 43.2 %: no reward lever; teammate-spread-out unchanged (0.47-0.51).
 #   reuse2v2s   issue 4: the 2v2 run from scratch (SHAPE2V2, 6M) at the 1v1 runs' sample reuse of 128
 #               (updates_per_iter=64), then at the authors' 256 (updates_per_iter=128). About 15 minutes (H200).
+#   share2v2    issue 4: the 2v2 run from scratch (SHAPE2V2, 6M) with a third of each batch from the frozen
+#               opponents' buffers (es_share=0.333) instead of the paper's two thirds. About 5.5 minutes (H200).
 #   evallatency issues 3 and 4: a run's evaluation (1,000 matches) with CUDA graphs over its loop, against
 #               without, in one process (train_profile --eval-option). About 6 minutes.
 #   compilepar  issue 4: the payoff call with XLA's LLVM compilation in parallel threads, against none,
@@ -663,6 +665,13 @@ local S="num_envs=4096 batch_size=8192 $CADENCE total_steps=${STEPS_2V2:-6000000
 ablate 2v2 shipped:1v1 updates_per_iter=64 "$S"
 ablate 2v2 shipped:1v1 updates_per_iter=128 "$S"
 }
+share2v2() {  # issue 4's 2v2 target through experience sharing: with the paper's split two thirds of each
+# 2v2 learner's batch are the two 1v1 opponents' transitions (their game: both at the ball), a third
+# its own. es_share=0.333 turns that round. Predicted: slower to 2M (in 1v1 ES is worth 51 points, the
+# most of it early), above the run from scratch's 30.0 % by 6M if the opponents' game is what the
+# team cannot learn past; the same env steps/s
+ablate 2v2 shipped:1v1 es_share=0.333 "$SHAPE2V2 total_steps=${STEPS_2V2:-6000000}"
+}
 sparse2v2() {  # the sparse reward in 2v2 from scratch (in 1v1 with ES it learnt as fast as the dense,
 # 2026-12-23; never run in 2v2): no shaping that makes both players chase. Predicted: near the dense
 # run's 30.0 % at 6M, and more spread out
@@ -1100,6 +1109,7 @@ case "$PLAN" in
   sparse2v2) sparse2v2 ;;
   rewards2v2) team2v2; teamone2v2; sparse2v2 ;;
   reuse2v2s) reuse2v2s ;;
+  share2v2) share2v2 ;;
   bf16train) bf16train ;;
   v1pair) v1pair ;;
   authors1v1) authors1v1 ;;
