@@ -103,6 +103,10 @@
 #               (updates_per_iter=64), then at the authors' 256 (updates_per_iter=128). About 15 minutes (H200).
 #   share2v2    issue 4: the 2v2 run from scratch (SHAPE2V2, 6M) with a third of each batch from the frozen
 #               opponents' buffers (es_share=0.333) instead of the paper's two thirds. About 5.5 minutes (H200).
+#   wide2v2     issue 4: the same with trunks of 512 x 512 (actor and critics) instead of 256 x 256.
+#               About 7 minutes (H200).
+#   levers2v2   reuse2v2s's first run (reuse 128), share2v2 and wide2v2: one lever each on the learning
+#               from the 2v2 critics, 6M steps each. About 19 minutes (H200).
 #   evallatency issues 3 and 4: a run's evaluation (1,000 matches) with CUDA graphs over its loop, against
 #               without, in one process (train_profile --eval-option). About 6 minutes.
 #   compilepar  issue 4: the payoff call with XLA's LLVM compilation in parallel threads, against none,
@@ -663,7 +667,14 @@ reuse2v2s() {  # issue 4's 2v2 target through the sample reuse. Every 2v2 run si
 # the TrainConfig default's): predicted above the first, at about 0.45x
 local S="num_envs=4096 batch_size=8192 $CADENCE total_steps=${STEPS_2V2:-6000000}"
 ablate 2v2 shipped:1v1 updates_per_iter=64 "$S"
-ablate 2v2 shipped:1v1 updates_per_iter=128 "$S"
+[ "${1:-}" = first ] || ablate 2v2 shipped:1v1 updates_per_iter=128 "$S"
+}
+wide2v2() {  # issue 4's 2v2 target through the networks' size: every run so far uses the paper's
+# trunks of 256 x 256; a 2v2 learner reads 36 features of four players through them. trunk_sizes=512,512
+# (actor and critics). Predicted: above the run from scratch's 30.0 % at 6M if the critics lack the
+# capacity to tell a good action from a bad one in 2v2; about 0.8x its env steps/s (the trunk's
+# updates cost about four times the FLOPs; the chunk is mostly the physics)
+ablate 2v2 shipped:1v1 trunk_sizes=512,512 "$SHAPE2V2 total_steps=${STEPS_2V2:-6000000}"
 }
 share2v2() {  # issue 4's 2v2 target through experience sharing: with the paper's split two thirds of each
 # 2v2 learner's batch are the two 1v1 opponents' transitions (their game: both at the ball), a third
@@ -1110,6 +1121,8 @@ case "$PLAN" in
   rewards2v2) team2v2; teamone2v2; sparse2v2 ;;
   reuse2v2s) reuse2v2s ;;
   share2v2) share2v2 ;;
+  wide2v2) wide2v2 ;;
+  levers2v2) reuse2v2s first; share2v2; wide2v2 ;;
   bf16train) bf16train ;;
   v1pair) v1pair ;;
   authors1v1) authors1v1 ;;
