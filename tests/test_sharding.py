@@ -68,7 +68,13 @@ def test_sharded_training_matches_the_single_device_run_of_the_same_total_batch(
     assert len(single.env.obs.sharding.device_set) == 1
     for x, y in zip(jax.tree.leaves(sharded.learners), jax.tree.leaves(single.learners)):
         np.testing.assert_allclose(np.asarray(x), np.asarray(y), rtol=1e-4, atol=2e-5)
-    np.testing.assert_allclose(np.asarray(sharded.env.data.qpos), np.asarray(single.env.data.qpos), atol=1e-4)
+    # The matches after 3 control steps: the two programs' rounding (the learners agree to the
+    # tolerance above) grows through the contacts and the unconverged CG solver to 2.1e-3 in one
+    # walker's joints on one 2-core machine (the fifty-fifth session's CI) and stays under 1e-4 on
+    # another (the fifty-fourth's). A sharding error (a device's keys copied, its matches stepped
+    # with another's actions) gives other kick-offs or other actions: differences of the order of
+    # the positions themselves (metres).
+    np.testing.assert_allclose(np.asarray(sharded.env.data.qpos), np.asarray(single.env.data.qpos), atol=1e-2)
     for k in ("critic_loss", "actor_loss", "q", "reward"):
         np.testing.assert_allclose(float(m_sharded[k]), float(m_single[k]), rtol=1e-4, atol=1e-6)
     assert float(ev_sharded["episodes"][0]) == float(ev_single["episodes"][0]) == 4
