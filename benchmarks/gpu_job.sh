@@ -107,6 +107,11 @@
 #               About 7 minutes (H200).
 #   levers2v2   reuse2v2s's first run (reuse 128), share2v2 and wide2v2: one lever each on the learning
 #               from the 2v2 critics, 6M steps each. About 19 minutes (H200).
+#               Ran 2026-12-25 (H200): reuse 128 36.7 % (seed 1: 35.0 %), es_share=0.333 32.3 %, trunks of
+#               512 x 512 30.2 % at 6M, against 30.0 %: the reuse alone a lever (+5.9 points).
+#   reuse256v2  reuse2v2s's second run alone (reuse 256). About 8 minutes (H200, estimated).
+#   reuseone2v2 anchorone2v2 at reuse 128 (64 updates an iteration). About 8 minutes (H200, estimated).
+#   reuse256one2v2  the two, one after the other. About 17 minutes (H200, estimated).
 #   evallatency issues 3 and 4: a run's evaluation (1,000 matches) with CUDA graphs over its loop, against
 #               without, in one process (train_profile --eval-option). About 6 minutes.
 #   compilepar  issue 4: the payoff call with XLA's LLVM compilation in parallel threads, against none,
@@ -605,7 +610,8 @@ warm2v2() {  # issue 4's 2v2 target: the learners start as the frozen 1v1 agent 
 # 45.2 % on the CPU, is lost by 1M.)
 # WARM sets the start's other settings (next: WARM="actor_hold=2000000", whether the critics
 # need longer; WARM="actor_hold=500000 actor_lr=1e-4", whether the actor's steps undo the start)
-ablate 2v2 shipped:1v1 "init_actor=opponent ${WARM:-actor_hold=500000}" "$SHAPE2V2 total_steps=${STEPS_2V2:-6000000}"
+# WARM_SHAPE: the sizes instead of SHAPE2V2 (reuseone2v2: 64 updates an iteration)
+ablate 2v2 shipped:1v1 "init_actor=opponent ${WARM:-actor_hold=500000}" "${WARM_SHAPE:-$SHAPE2V2} total_steps=${STEPS_2V2:-6000000}"
 }
 warmhold2v2() {  # warm2v2 with the actors held four times as long (actor_hold=2000000): whether the
 # critics, whose loss still rose at 500k, need longer before the actors follow them. Predicted: the
@@ -664,10 +670,19 @@ reuse2v2s() {  # issue 4's 2v2 target through the sample reuse. Every 2v2 run si
 # and 31.2 % at 6M), so the learning per env step might. First 64 updates per iteration (reuse 128,
 # the same matches): predicted above 30.0 % from 2M, at about 0.75x the env steps/s (2v2's chunk
 # at 32 updates: 45,096 env steps/s on an H200, 2026-12-25). Then 128 (reuse 256, the authors' and
-# the TrainConfig default's): predicted above the first, at about 0.45x
+# the TrainConfig default's): predicted above the first, at about 0.45x. `reuse2v2s first`: the
+# first alone; `reuse2v2s second`: the second alone
+# (The first ran 2026-12-25, H200: 12.3 / 26.9 / 32.1 / 31.8 / 35.8 / 36.7 % at 1-6M, seed 1 35.0 %
+# at 6M, 23,206 env steps/s: ahead from 1M, +5.9 points at 6M on the seeds' mean, levelling off.)
 local S="num_envs=4096 batch_size=8192 $CADENCE total_steps=${STEPS_2V2:-6000000}"
-ablate 2v2 shipped:1v1 updates_per_iter=64 "$S"
+[ "${1:-}" = second ] || ablate 2v2 shipped:1v1 updates_per_iter=64 "$S"
 [ "${1:-}" = first ] || ablate 2v2 shipped:1v1 updates_per_iter=128 "$S"
+}
+reuseone2v2() {  # anchorone2v2 (43.2 % at 6M, H100) at reuse 128 (64 updates an iteration): the two
+# largest 2v2 levers so far together, the reuse's +5.9 points from scratch (36.7 and 35.0 % against
+# 30.0 % at 6M, 2026-12-25, H200) and the anchored teammate's start. Predicted: above 43.2 % from
+# 2M and near 49 % at 6M if the two add; about 0.6x anchorone2v2's env steps/s (about 8 minutes, H200)
+WARM_SHAPE="num_envs=4096 batch_size=8192 updates_per_iter=64 $CADENCE" anchorone2v2
 }
 wide2v2() {  # issue 4's 2v2 target through the networks' size: every run so far uses the paper's
 # trunks of 256 x 256; a 2v2 learner reads 36 features of four players through them. trunk_sizes=512,512
@@ -1123,6 +1138,9 @@ case "$PLAN" in
   share2v2) share2v2 ;;
   wide2v2) wide2v2 ;;
   levers2v2) reuse2v2s first; share2v2; wide2v2 ;;
+  reuse256v2) reuse2v2s second ;;
+  reuseone2v2) reuseone2v2 ;;
+  reuse256one2v2) reuse2v2s second; reuseone2v2 ;;
   bf16train) bf16train ;;
   v1pair) v1pair ;;
   authors1v1) authors1v1 ;;
