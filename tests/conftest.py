@@ -24,6 +24,19 @@ jax.config.update("jax_compilation_cache_dir", CACHE)
 jax.config.update("jax_persistent_cache_min_compile_time_secs", 2.0)
 
 
+# The fixtures that cost minutes to build (a smoke training run, the smoke curriculum, two sharded
+# runs). Under pytest-xdist's `--dist loadgroup` (pyproject.toml) the tests that share one run in
+# the same worker, which builds it once; every other test goes to whichever worker is free.
+SHARED_FIXTURES = ("curriculum_run", "smoke_run", "two_runs")
+
+
+def pytest_collection_modifyitems(config, items):
+    for item in items:
+        shared = [name for name in SHARED_FIXTURES if name in item.fixturenames]
+        if shared:  # one group per test (xdist joins several names into a group of their own)
+            item.add_marker(pytest.mark.xdist_group(shared[0]))
+
+
 def _mapped_regions() -> int:
     with open("/proc/self/maps", "rb") as f:
         return sum(1 for _ in f)

@@ -95,7 +95,7 @@ def test_the_cost_table_counts_every_solver_iteration_and_line_search_step():
 
 
 @pytest.mark.slow
-def test_every_benchmark_runs_at_tiny_sizes(capsys, tmp_path, monkeypatch):
+def test_env_sps_runs_at_tiny_sizes_with_an_against_arena(tmp_path):
     assert env_sps.main(["--scenarios", "1v1", "--batch-sizes", "4", "--steps", "5", "--repeats", "1",
                          "--dm-control-steps", "0", "--json", str(tmp_path / "env.jsonl"),
                          "--against", "nearest_contacts=false,ls_iterations=4"]) == 0
@@ -103,7 +103,10 @@ def test_every_benchmark_runs_at_tiny_sizes(capsys, tmp_path, monkeypatch):
     assert first["scenario"] == "1v1" and first["batch"] == 4 and first["match_sps"] > 0 and first["x_first"] == 1.0
     assert other["against"] == "nearest_contacts=False,ls_iterations=4" and other["ls_iterations"] == 4
     assert other["x_first"] == other["match_sps"] / first["match_sps"]
-    capsys.readouterr()
+
+
+@pytest.mark.slow
+def test_env_profile_times_every_stage_and_costs_its_bytes(capsys):
     assert env_profile.main(["--scenario", "1v0", "--batch", "4", "--iters", "2", "--repeats", "1", "--cost"]) == 0
     out, cost = capsys.readouterr().out.split("XLA's cost analysis")
     # Each stage's row and their sum (us per physics step per 1k matches, differences of timings:
@@ -122,11 +125,21 @@ def test_every_benchmark_runs_at_tiny_sizes(capsys, tmp_path, monkeypatch):
           if line.strip().startswith(tuple(names) + ("state and model", "one physics step"))}
     assert set(kb) == names | {"state and model", "one physics step"}, cost
     assert kb["one physics step"] > kb["state and model"] > 0 and kb["solver"] > 0, cost
-    tiny = ["--num-envs", "8", "--batch-size", "16", "--updates", "2", "--iters", "2", "--repeats", "1"]
-    assert train_sps.main(["--stages", "1v1", *tiny, "--buffer-size", "1000"]) == 0
+
+
+TINY_TRAINING = ["--num-envs", "8", "--batch-size", "16", "--updates", "2", "--iters", "2", "--repeats", "1"]
+
+
+@pytest.mark.slow
+def test_train_sps_runs_at_tiny_sizes(capsys):
+    assert train_sps.main(["--stages", "1v1", *TINY_TRAINING, "--buffer-size", "1000"]) == 0
     row = _table_row(capsys.readouterr().out, "1v1")
     cells = [_number(c) for c in row[1:]]  # control s, envs, batch, upd/it, reuse, compile s, env steps/s, ...
     assert cells[:5] == [0.05, 8, 16, 2, 4] and cells[5] >= 0 and all(c > 0 for c in cells[6:]), row
+
+
+@pytest.mark.slow
+def test_train_profile_splits_a_chunk_and_compiles_the_evaluation_with_options(capsys, tmp_path, monkeypatch):
     profile_json = str(tmp_path / "p.jsonl")
     compiled_with = []  # the options each evaluation program was compiled with
     compile_evaluate = train_profile.Trainer.compile_evaluate
@@ -136,7 +149,7 @@ def test_every_benchmark_runs_at_tiny_sizes(capsys, tmp_path, monkeypatch):
         return compile_evaluate(self, *args, compiler_options=compiler_options, **kwargs)
 
     monkeypatch.setattr(train_profile.Trainer, "compile_evaluate", spy)
-    assert train_profile.main(["--stage", "1v0", *tiny, "--buffer-size", "1000", "--json", profile_json,
+    assert train_profile.main(["--stage", "1v0", *TINY_TRAINING, "--buffer-size", "1000", "--json", profile_json,
                                "--eval-episodes", "2", "--eval-option", "xla_gpu_autotune_level=0"]) == 0
     r = json.loads((tmp_path / "p.jsonl").read_text())
     assert all(r[k] > 0 for k in ("chunk_s", "collection_s", "updates_s", "cond_s", "critic_s", "env_sps"))
@@ -147,6 +160,10 @@ def test_every_benchmark_runs_at_tiny_sizes(capsys, tmp_path, monkeypatch):
     assert compiled_with == [None, {"xla_gpu_autotune_level": 0}] and opt["options"] == compiled_with[1], compiled_with
     out = capsys.readouterr().out
     assert "# evaluation with {'xla_gpu_autotune_level': 0}: 2 matches per seed" in out, out
+
+
+@pytest.mark.slow
+def test_payoff_sps_times_a_tiny_population(capsys):
     assert payoff_sps.main(["--agents", "3", "--episodes", "2", "--slots", "8"]) == 0
     out = capsys.readouterr().out
     row = _table_row(out, "3")  # 3 pairings of 3 agents
@@ -159,6 +176,10 @@ def test_every_benchmark_runs_at_tiny_sizes(capsys, tmp_path, monkeypatch):
     assert trace_s > 0 and lower_s > 0 and xla_s >= 0 and trace_s + lower_s + xla_s <= call_s + 0.1, out
     imbalance = re.search(r"2 slots per pairing; .* imbalance ([0-9.]+)", out)  # ceil(8 / 3) > 2 episodes
     assert imbalance and float(imbalance.group(1)) >= 1.0, out
+
+
+@pytest.mark.slow
+def test_kickoff_races_records_every_match_of_the_shipped_agent(tmp_path):
     record = tmp_path / "kickoff.json"
     assert kickoff_races.main(["shipped:1v1@0", "--matches", "6", "--json", str(record)]) == 0
     r = json.loads(record.read_text())
